@@ -1,0 +1,161 @@
+"""The ``softsoil`` command line: a thin layer over functions tests call directly.
+
+Every command turns bad input (``ValueError``) into one line on stderr and exit
+status 2; pressures on the command line are in bar, everything written is SI.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import terrain
+import vehicle
+from scenarios import steady
+
+BAR = steady.BAR
+
+
+def _add_soil_options(p: argparse.ArgumentParser, default: str | None = "loam") -> None:
+    p.add_argument("--soil", default=default,
+                   help=f"soil name from the registry ({', '.join(sorted(terrain.SOILS))}) "
+                        f"or from --soil-file (default: {default})")
+    p.add_argument("--soil-file", help="TOML file with [soil.NAME] tables in SI units")
+
+
+def resolve_soils(names, soil_file) -> dict:
+    """Soils by name from the registry, extended (and overridden) by ``soil_file``."""
+    available = dict(terrain.SOILS)
+    if soil_file:
+        available.update(terrain.load_soils(soil_file))
+    out = {}
+    for name in names:
+        if name not in available:
+            raise ValueError(f"soil = {name!r} is unknown; valid soils: "
+                             f"{', '.join(sorted(available))}")
+        out[name] = available[name]
+    return out
+
+
+def check_pressure_bar(pressure_bar: float, tire, flag: str = "--pressure") -> float:
+    """Inflation pressure [Pa] from bar, checked against the tire's range (in bar)."""
+    lo, hi = tire.min_inflation / BAR, tire.max_inflation / BAR
+    if not lo <= pressure_bar <= hi:
+        raise ValueError(f"{flag} = {pressure_bar!r} bar is outside the {tire.name} tire's "
+                         f"valid range [{lo:g}, {hi:g}] bar")
+    return pressure_bar * BAR
+
+
+def resolve_tire(name: str):
+    """Tire from ``vehicle.TIRES``; unknown names raise ValueError."""
+    try:
+        return vehicle.TIRES[name]
+    except KeyError:
+        raise ValueError(f"tire = {name!r} is unknown; valid tires: "
+                         f"{', '.join(sorted(vehicle.TIRES))}") from None
+
+
+# -- steady --------------------------------------------------------------------
+
+def _steady_parser(sub) -> None:
+    p = sub.add_parser("steady", help="steady state of one wheel, or the paper's table",
+                       description="Steady state of one wheel (with --load) or, without "
+                                   "--load, the paper's table: both soils x 7.5/2.5/1.5 bar "
+                                   "at the MAN 451's front and rear wheel loads.")
+    _add_soil_options(p, default=None)
+    p.add_argument("--pressure", type=float, help="inflation pressure [bar]")
+    p.add_argument("--load", type=float, help="wheel load [N]")
+    p.add_argument("--slip", type=float, default=1.0,
+                   help="slip [-], in [-1, 1] (default 1: the towrope test's end state, "
+                        "wheels spinning at standstill)")
+    p.add_argument("--closure", default="stiffness", choices=terrain.CLOSURES,
+                   help="tire closure (MODEL.md step 5; default stiffness)")
+    p.add_argument("--tire", help="tire designation from vehicle.TIRES (default: the "
+                                  "truck's tire, 14.00 R 20 on the MAN 451)")
+    p.add_argument("--truck-file", help="truck TOML for the table's wheel loads "
+                                        "(default: the MAN 451)")
+    p.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
+    p.set_defaults(run=run_steady)
+
+
+def run_steady(args) -> int:
+    """``softsoil steady``: print one wheel's steady state or the paper's table."""
+    from vehicle.spec import MAN_451, TruckSpec
+
+    truck = TruckSpec.from_toml(args.truck_file) if args.truck_file else MAN_451
+    tire = resolve_tire(args.tire) if args.tire else truck.tire
+    if args.load is None:
+        names = [args.soil] if args.soil else ["loam", "sand"]
+        soils = resolve_soils(names, args.soil_file)
+        loads = truck.static_wheel_loads()
+        wheel_loads = {"front": loads[0], "rear": loads[2]}
+        pressures = steady.PAPER_PRESSURES_BAR if args.pressure is None else \
+            (steady.PAPER_PRESSURES_BAR[0], args.pressure)
+        for p in pressures:
+            check_pressure_bar(p, tire)
+        rows = steady.paper_table(soils, tire, wheel_loads, args.slip, args.closure,
+                                  pressures_bar=pressures)
+        if args.json:
+            print(json.dumps({"slip": args.slip, "closure": args.closure, "rows": rows}))
+        else:
+            print(steady.format_paper_table(rows, args.slip, args.closure))
+            _warn_deflection(rows)
+        return 0
+    if args.pressure is None:
+        raise ValueError("--pressure [bar] is required with --load")
+    soil_name = args.soil or "loam"
+    soil = resolve_soils([soil_name], args.soil_file)[soil_name]
+    result = terrain.solve_wheel(soil, tire, args.load, check_pressure_bar(args.pressure, tire),
+                                 args.slip, closure=args.closure)
+    if args.json:
+        print(json.dumps(steady.wheel_summary(result, soil_name, args.closure)))
+    else:
+        print(steady.format_wheel(result, soil_name, args.closure))
+    _warn_deflection([result.to_dict()], tire)
+    return 0
+
+
+def _warn_deflection(rows, tire=None) -> None:
+    for r in rows:
+        if r["deflection_exceeded"]:
+            limit = f" > allowed {tire.max_deflection * 100:.1f} cm" if tire else \
+                " above the tire's allowed maximum"
+            where = f" ({r['soil']}, {r['wheel']}, {r['inflation_bar']:g} bar)" if "soil" in r \
+                else ""
+            print(f"warning: tire deflection {r['deflection'] * 100:.1f} cm{limit}{where}",
+                  file=sys.stderr)
+
+
+# -- entry point ---------------------------------------------------------------
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every sub-command."""
+    parser = argparse.ArgumentParser(
+        prog="softsoil", description="A truck on soft ground: the IKK wheel-soil model, "
+                                     "the MAN 451 in Exudyn, and the towrope braking test.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    _steady_parser(sub)
+    for register in _extra_commands():
+        register(sub)
+    return parser
+
+
+def _extra_commands():
+    """Parsers of the commands that live in their own modules."""
+    from scenarios import commands
+    return commands.REGISTRY
+
+
+def main(argv=None) -> int:
+    """Run the command line; bad input gives one line on stderr and exit status 2."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except ValueError as err:
+        print(f"softsoil {args.command}: error: {err}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,91 @@
+"""The ``steady`` command: one wheel's steady state, or the paper's table.
+
+Inputs at this edge are in the user's units (pressure in bar); everything
+returned is SI.  The text formatting converts to kN / cm for reading.
+"""
+from __future__ import annotations
+
+import math
+
+import terrain
+from terrain.steady_state import WheelResult
+
+#: The paper's inflation pressures [bar]; the first is the 100 % reference.
+PAPER_PRESSURES_BAR = (7.5, 2.5, 1.5)
+BAR = 1e5  # Pa per bar
+
+#: (attribute, heading, unit factor, unit) of the text table
+COLUMNS = (
+    ("load", "F_z", 1e-3, "kN"),
+    ("sinkage", "z0", 100.0, "cm"),
+    ("deflection", "f0", 100.0, "cm"),
+    ("contact_length", "L", 100.0, "cm"),
+    ("surrogate_diameter", "D*", 1.0, "m"),
+    ("compaction_resistance", "R_c", 1e-3, "kN"),
+    ("tire_resistance", "R_t", 1e-3, "kN"),
+    ("rolling_resistance", "R", 1e-3, "kN"),
+    ("circumferential_force", "U", 1e-3, "kN"),
+    ("max_circumferential_force", "U_max", 1e-3, "kN"),
+    ("drawbar_pull", "T", 1e-3, "kN"),
+)
+#: quantities whose change against 7.5 bar the paper's table shows
+PERCENT_OF = ("sinkage", "rolling_resistance", "circumferential_force", "drawbar_pull")
+
+
+def wheel_summary(result: WheelResult, soil_name: str, closure: str) -> dict:
+    """JSON-ready dict of a scalar result: the result's attributes (SI) plus labels."""
+    out = {"soil": soil_name, "closure": closure}
+    out.update({k: (bool(v) if isinstance(v, bool) else v) for k, v in result.to_dict().items()})
+    return out
+
+
+def format_wheel(result: WheelResult, soil_name: str, closure: str) -> str:
+    """Readable two-column table of one wheel's steady state."""
+    lines = [f"soil {soil_name}, closure {closure}, inflation "
+             f"{float(result.inflation) / BAR:g} bar, slip {float(result.slip):g}"]
+    for attr, head, factor, unit in COLUMNS:
+        lines.append(f"  {head:<6} {float(getattr(result, attr)) * factor:10.4g} {unit}")
+    lines.append(f"  {'p_bot':<6} {float(result.bottom_pressure) / BAR:10.4g} bar")
+    lines.append(f"  {'r_e':<6} {float(result.effective_radius) * 100:10.4g} cm")
+    return "\n".join(lines)
+
+
+def paper_table(soils, tire, wheel_loads: dict, slip: float, closure: str,
+                pressures_bar=PAPER_PRESSURES_BAR) -> list[dict]:
+    """Rows (dicts, SI) for every soil x wheel x pressure, with each PERCENT_OF
+    quantity also as ``<name>_pct`` = change in % against the first pressure."""
+    rows = []
+    for soil_name, soil in soils.items():
+        for wheel, load in wheel_loads.items():
+            results = [terrain.solve_wheel(soil, tire, load, p * BAR, slip, closure=closure)
+                       for p in pressures_bar]
+            ref = results[0]
+            for p, r in zip(pressures_bar, results):
+                row = {"soil": soil_name, "wheel": wheel, "inflation_bar": p}
+                row.update({k: v for k, v in r.to_dict().items()})
+                for attr in PERCENT_OF:
+                    base = float(getattr(ref, attr))
+                    row[f"{attr}_pct"] = 100.0 * (float(getattr(r, attr)) / base - 1.0) \
+                        if base != 0 else math.nan
+                rows.append(row)
+    return rows
+
+
+def format_paper_table(rows: list[dict], slip: float, closure: str) -> str:
+    """The paper's comparison as text: values and % change against 7.5 bar."""
+    head = (f"{'soil':<6} {'wheel':<6} {'p/bar':>5} {'F_z/kN':>7} {'z0/cm':>6} {'f0/cm':>6} "
+            f"{'L/cm':>6} {'D*/m':>5} {'R/kN':>6} {'U/kN':>6} {'T/kN':>6} "
+            f"{'z0%':>6} {'R%':>6} {'U%':>6} {'T%':>6}")
+    lines = [f"steady state per wheel, single pass, slip {slip:g}, closure {closure} "
+             f"(% = change against {PAPER_PRESSURES_BAR[0]:g} bar)", head, "-" * len(head)]
+    for r in rows:
+        flag = " deflection > max" if r["deflection_exceeded"] else ""
+        lines.append(
+            f"{r['soil']:<6} {r['wheel']:<6} {r['inflation_bar']:5.1f} {r['load'] / 1e3:7.2f} "
+            f"{r['sinkage'] * 100:6.2f} {r['deflection'] * 100:6.2f} "
+            f"{r['contact_length'] * 100:6.1f} {r['surrogate_diameter']:5.2f} "
+            f"{r['rolling_resistance'] / 1e3:6.2f} {r['circumferential_force'] / 1e3:6.2f} "
+            f"{r['drawbar_pull'] / 1e3:6.2f} {r['sinkage_pct']:+6.1f} "
+            f"{r['rolling_resistance_pct']:+6.1f} {r['circumferential_force_pct']:+6.1f} "
+            f"{r['drawbar_pull_pct']:+6.1f}{flag}")
+    return "\n".join(lines)

@@ -1,0 +1,183 @@
+"""Sinkage, tire deflection and contact geometry of a wheel on Bekker soil.
+
+Geometry (MODEL.md step 3): a tire of diameter D, deflected by f0, whose lowest
+point is the sinkage z0 below the local soil surface, meets that surface at the
+horizontal distance L from the rut bottom,
+
+    L^2 = (z0 + f0) (D - z0 - f0),                                  (MODEL.md 3)
+
+and the surrogate wheel through the entry point, tangent to the rut bottom, has
+D* = z0 + L^2 / z0 (paper sec. 2.1, eq. 2).
+
+Vertical equilibrium on fresh soil (paper eq. 3-4, exponent restored in MODEL.md 4):
+
+    F_z = 2/(n+2) B k z0^n L.
+
+On a rut left by an earlier pass (depth h1, which carried p1 = k h1^n) the soil
+reloads elastically with the modulus k_u = A_u h1 (Wong 2010, sec. 2.4.3) up to
+p1 and then follows the virgin curve; with the contour z'(x) = dz sqrt(x/L)
+below the rut bottom, F_z = 2 B L I(dz) / dz^2, I(dz) = int_0^dz p(z') z' dz'.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from terrain.roots import bracketed_newton
+
+
+def contact_length(sinkage, deflection, diameter):
+    """L = sqrt((z0 + f0)(D - z0 - f0)) [m] (MODEL.md step 3), sinkage z0 [m],
+    deflection f0 [m], diameter D [m]."""
+    w = sinkage + deflection
+    return np.sqrt(w * (diameter - w))
+
+
+def surrogate_diameter(sinkage, length):
+    """D* = z0 + L^2/z0 [m] of the surrogate wheel (MODEL.md step 3; paper eq. 2)."""
+    return sinkage + length * length / sinkage
+
+
+def fresh_soil_load(k, n, width, sinkage, length):
+    """F_z = 2/(n+2) B k z0^n L [N] (paper eq. 3-4 as corrected in MODEL.md step 4)."""
+    return 2.0 / (n + 2.0) * width * k * sinkage ** n * length
+
+
+def carrying_limit_message(load, capacity, what):
+    """Text for a load the soil cannot carry."""
+    return (f"load = {load!r} N cannot be carried: {what} the soil carries at most "
+            f"{capacity:.6g} N before the rut reaches the wheel axle "
+            f"(valid range: 0 < load < {capacity:.6g} N)")
+
+
+def _first(mask, *arrays):
+    idx = np.unravel_index(int(np.flatnonzero(mask)[0]), mask.shape) if np.ndim(mask) else ()
+    return [float(np.broadcast_to(a, mask.shape)[idx]) for a in arrays]
+
+
+def sinkage_fresh(k, n, width, diameter, load, deflection):
+    """Sinkage z0 [m] of a tire with deflection f0 [m] under load F_z [N] on fresh soil.
+
+    Root of F_z = 2/(n+2) B k z0^n L(z0, f0) (MODEL.md steps 3-4), solved in
+    u = ln z0 by bracketed Newton: the bracket [z_lo, D/2 - f0] holds the root
+    because L <= D/2, so z_lo = (F_z (n+2) / (B k D))^(1/n) is a lower bound.
+    k [N/m^(2+n)], n [-], width B [m], diameter D [m]; arrays broadcast.
+    Raises ValueError if the soil cannot carry the load with z0 + f0 <= D/2.
+    """
+    k, n, B, D, Fz, f0 = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in
+                                               (k, n, width, diameter, load, deflection)))
+    z_hi = 0.5 * D - f0
+    if np.any(z_hi <= 0):
+        f_bad, D_bad = _first(z_hi <= 0, f0, D)
+        raise ValueError(f"deflection = {f_bad!r} m is outside the valid range [0, "
+                         f"{D_bad / 2:g}) m (half the tire diameter)")
+    capacity = 2.0 / (n + 2.0) * B * k * z_hi ** n * (0.5 * D)
+    if np.any(Fz >= capacity):
+        bad = Fz >= capacity
+        Fz_bad, cap_bad = _first(bad, Fz, capacity)
+        raise ValueError(carrying_limit_message(Fz_bad, cap_bad, "at this deflection"))
+    log_c = np.log(2.0 / (n + 2.0) * B * k) - np.log(Fz)
+    z_lo = np.minimum((Fz * (n + 2.0) / (B * k * D)) ** (1.0 / n), z_hi)
+
+    def residual(u):
+        # r = ln(2/(n+2) B k) + n u + ln(L) - ln F_z, dr/du = n + z dL/dz / L
+        z = np.exp(u)
+        w = z + f0
+        q = D - w
+        wq = w * q
+        r = np.log(wq)
+        r *= 0.5
+        r += log_c
+        r += n * u
+        q -= w
+        q *= z
+        q /= wq
+        q *= 0.5
+        q += n
+        return r, q
+
+    # L grows with z0 on the bracket, so L(z_lo) <= L(z0) and the load equation
+    # solved with L(z_lo) gives an upper bound z_up <= z_hi: a tight bracket.
+    L_lo = contact_length(z_lo, f0, D)
+    u_lo = np.log(z_lo)
+    u_up = np.minimum((np.log(Fz * (n + 2.0) / (2.0 * B * k)) - np.log(L_lo)) / n, np.log(z_hi))
+    u = bracketed_newton(residual, u_lo, u_up, x0=0.5 * (u_lo + u_up), check_bracket=False)
+    return np.exp(u)
+
+
+# -- multi-pass (rut of an earlier wheel) -------------------------------------
+
+def reload_parameters(k, n, reload_base, reload_slope, rut_depth):
+    """Elastic reloading of a rut of depth h1 [m] (Wong 2010, sec. 2.4.3).
+
+    Returns ``(p1, k_u, z_e)``: the largest pressure the rut carried,
+    p1 = k h1^n [Pa]; the reloading modulus k_u = k_0 + A_u h1 [N/m^3]; and the
+    elastic sinkage z_e = p1 / k_u [m] before the soil yields again (0 for fresh
+    soil).  k [N/m^(2+n)], n [-], k_0 [N/m^3], A_u [N/m^4].
+    """
+    h1 = np.asarray(rut_depth, dtype=float)
+    p1 = k * h1 ** n
+    ku = reload_base + reload_slope * h1
+    return p1, ku, p1 / ku
+
+
+def rut_pressure(k, n, rut_depth, ku, ze, dz):
+    """Pressure p(z') [Pa] at the depth z' = dz [m] below the rut bottom:
+    k_u z' while elastic (z' <= z_e), k (h1 + z' - z_e)^n beyond (Wong 2010, 2.4.3)."""
+    return np.where(dz <= ze, ku * dz, k * np.maximum(rut_depth + dz - ze, 0.0) ** n)
+
+
+def rut_moment(k, n, rut_depth, ku, ze, dz):
+    """I(dz) = int_0^dz p(z') z' dz' [N/m] and dI/d(dz) = p(dz) dz, for the reloading
+    law of :func:`rut_pressure` (closed form: substitute u = h1 - z_e + z')."""
+    h1 = rut_depth
+    m = np.minimum(dz, ze)
+    elastic = ku * m ** 3 / 3.0
+    a = h1 - ze
+    h2 = np.maximum(a + dz, h1)
+    plastic = k * ((h2 ** (n + 2.0) - h1 ** (n + 2.0)) / (n + 2.0)
+                   - a * (h2 ** (n + 1.0) - h1 ** (n + 1.0)) / (n + 1.0))
+    I = elastic + np.where(dz > ze, plastic, 0.0)
+    return I, rut_pressure(k, n, h1, ku, ze, dz) * dz
+
+
+def rut_load(k, n, width, rut_depth, ku, ze, dz, length):
+    """F_z = 2 B L I(dz) / dz^2 [N] of a contact of depth dz [m] below a rut of depth
+    h1 [m] (reduces to :func:`fresh_soil_load` for h1 = 0), with dF/d(dz) at fixed L."""
+    I, dI = rut_moment(k, n, rut_depth, ku, ze, dz)
+    safe = np.where(dz > 0, dz, 1.0)
+    F = np.where(dz > 0, 2.0 * width * length * I / safe ** 2, 0.0)
+    dF = np.where(dz > 0, 2.0 * width * length * (dI / safe ** 2 - 2.0 * I / safe ** 3), 0.0)
+    return F, dF
+
+
+def sinkage_in_rut(k, n, width, diameter, load, deflection, rut_depth, reload_base,
+                   reload_slope):
+    """Sinkage dz [m] below the bottom of an earlier rut of depth h1 [m].
+
+    Root of F_z = 2 B L I(dz) / dz^2 with L^2 = (dz + f0)(D - dz - f0), bracketed
+    in [0, D/2 - f0].  Arguments as in :func:`sinkage_fresh`, plus the rut depth
+    [m] and the soil's reloading modulus k_0 [N/m^3] and slope A_u [N/m^4].
+    """
+    k, n, B, D, Fz, f0, h1 = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in
+                                                   (k, n, width, diameter, load, deflection,
+                                                    rut_depth)))
+    p1, ku, ze = reload_parameters(k, n, reload_base, reload_slope, h1)
+    z_hi = 0.5 * D - f0
+    if np.any(z_hi <= 0):
+        f_bad, D_bad = _first(z_hi <= 0, f0, D)
+        raise ValueError(f"deflection = {f_bad!r} m is outside the valid range [0, "
+                         f"{D_bad / 2:g}) m (half the tire diameter)")
+    capacity, _ = rut_load(k, n, B, h1, ku, ze, z_hi, 0.5 * D)
+    if np.any(Fz >= capacity):
+        Fz_bad, cap_bad = _first(Fz >= capacity, Fz, capacity)
+        raise ValueError(carrying_limit_message(Fz_bad, cap_bad, "in this rut"))
+
+    def residual(dz):
+        w = dz + f0
+        q = D - w
+        L = np.sqrt(w * q)
+        F, dF_fixed_L = rut_load(k, n, B, h1, ku, ze, dz, L)
+        dL = 0.5 * (q - w) / L
+        return F - Fz, dF_fixed_L + np.where(dz > 0, F / L * dL, 0.0)
+
+    return bracketed_newton(residual, np.zeros_like(Fz), z_hi, rtol=4e-16, atol=1e-300)

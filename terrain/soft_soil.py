@@ -1,0 +1,342 @@
+"""The paper's wheel-soil model in the time domain, with ruts that remember.
+
+Per wheel and step (MODEL.md, "Time domain"): the penetration delta of the
+undeformed tire below the local soil surface (the bottom of the rut left by
+earlier wheels in the same track) splits into sinkage dz and tire deflection
+f0 in series,
+
+    F_soil(dz; L) = c_z(p_i) f0,   dz + f0 = delta,   L^2 = delta (D - delta),
+
+(MODEL.md steps 3-5; L depends on delta only, so the split is one monotone
+scalar root).  The vertical force is c_z f0 plus tire damping, the rolling
+resistance R_c + R_t and U(slip) follow as in the steady state, and after each
+accepted step the rut the wheel leaves is written into its track.
+
+Multi-pass: wheels with the same lateral position share a track; the first
+(front) wheel runs on fresh soil, each following wheel reads the rut left by
+the wheel before it and reloads it elastically up to the pressure it carried,
+then follows the virgin curve (MODEL.md "Multi-pass"; Wong 2010, sec. 2.4.3).
+Each wheel reads the layer of the wheel before it, never its own, so a wheel
+spinning in place does not dig itself in (no slip-sinkage in the paper's model).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.special import gamma as gamma_fn
+
+from terrain.interface import ContactState, WheelSetup
+from terrain.shear import janosi_terms_scalar
+from terrain.soil import Soil
+from terrain.validation import check_range
+
+from terrain.shear import QUADRATURE_NODES
+
+_GL_T, _GL_W = np.polynomial.legendre.leggauss(QUADRATURE_NODES)
+_GL_T = [float(0.5 * (t + 1.0)) for t in _GL_T]
+_GL_W = [float(0.5 * w) for w in _GL_W]
+
+
+class ContactError(RuntimeError):
+    """A wheel left the model's valid range (sank to its axle, left the track)."""
+
+    def __init__(self, wheel: str, message: str):
+        super().__init__(f"wheel {wheel}: {message}")
+        self.wheel = wheel
+
+
+@dataclass
+class _Wheel:
+    """Per-wheel constants of the contact (SI)."""
+
+    name: str
+    D: float
+    R0: float
+    B: float
+    k: float
+    n: float
+    c: float
+    tan_phi: float
+    K: float
+    cz: float
+    dz_damping: float
+    hysteresis: float
+    a: float            # n/2 + 1
+    gamma_a: float      # Gamma(n/2 + 1)
+    A_fresh: float      # 2/(n+2) B k, F = A_fresh z^n L on fresh soil
+    lane: int
+    reads: int | None   # layer (wheel index) whose rut this wheel runs in
+    k0: float
+    Au: float
+
+
+class SoftSoil:
+    """Soft soil with memory: a :class:`terrain.interface.Terrain`.
+
+    Parameters
+    ----------
+    soil : terrain.Soil
+        Soil parameters (SI).
+    x_min, x_max : float
+        Extent of the track the ruts are recorded on [m].
+    cell_size : float
+        Resolution of the rut record [m].
+    velocity_floor : float
+        v_0 [m/s] of the regularised slip s = (omega r_e - v) / max(|omega r_e|,
+        |v|, v_0), and of the direction of R, which fades in below v_0 so that a
+        wheel at rest feels no rolling resistance.
+    """
+
+    def __init__(self, soil: Soil, x_min: float = -20.0, x_max: float = 400.0,
+                 cell_size: float = 0.01, velocity_floor: float = 0.05):
+        self.soil = soil
+        self.x_min = check_range("x_min", x_min, -1e6, 1e6, "m")
+        self.x_max = check_range("x_max", x_max, x_min, 1e6, "m", low_open=True)
+        self.cell_size = check_range("cell_size", cell_size, 1e-4, 1.0, "m")
+        self.velocity_floor = check_range("velocity_floor", velocity_floor, 1e-6, 10.0, "m/s")
+
+    def bind(self, wheels) -> "SoftSoilContact":
+        """Bind wheels; wheels within half a tire width laterally share a track,
+        ordered front (largest x) first."""
+        return SoftSoilContact(self, list(wheels))
+
+
+class SoftSoilContact:
+    """Wheels bound to a :class:`SoftSoil` (a :class:`terrain.interface.WheelContact`)."""
+
+    def __init__(self, terrain: SoftSoil, setups: list[WheelSetup]):
+        soil = terrain.soil
+        self.terrain = terrain
+        self.names = [w.name for w in setups]
+        self.cells = int(math.ceil((terrain.x_max - terrain.x_min) / terrain.cell_size)) + 1
+        lanes = _assign_lanes(setups)
+        self.wheels = []
+        for i, w in enumerate(setups):
+            p_i = w.tire.check_inflation(w.inflation)
+            k = soil.modulus(w.tire.width)
+            lane, reads = lanes[i]
+            self.wheels.append(_Wheel(
+                name=w.name, D=w.tire.diameter, R0=0.5 * w.tire.diameter, B=w.tire.width, k=k,
+                n=soil.n, c=soil.c, tan_phi=math.tan(soil.phi), K=soil.K,
+                cz=float(w.tire.stiffness(p_i)),
+                dz_damping=float(getattr(w.tire, "vertical_damping", 0.0)),
+                hysteresis=w.tire.hysteresis, a=0.5 * soil.n + 1.0,
+                gamma_a=float(gamma_fn(0.5 * soil.n + 1.0)),
+                A_fresh=2.0 / (soil.n + 2.0) * w.tire.width * k, lane=lane, reads=reads,
+                k0=soil.reload_base, Au=soil.reload_slope))
+        #: rut depth [m] below z = 0 left by each wheel, one layer per wheel
+        self.layers = [[0.0] * self.cells for _ in setups]
+        self._last_cell = [None] * len(setups)
+        self._guess = [0.0] * len(setups)
+
+    # -- queries --------------------------------------------------------------
+    def lanes(self) -> list[tuple[int, int | None]]:
+        """(lane, index of the wheel whose rut it runs in, or None) per wheel."""
+        return [(w.lane, w.reads) for w in self.wheels]
+
+    def rut_profile(self, wheel: int):
+        """(x [m], rut depth [m]) arrays of the rut left behind by wheel ``wheel``."""
+        x = self.terrain.x_min + self.terrain.cell_size * np.arange(self.cells)
+        return x, np.asarray(self.layers[wheel])
+
+    def prior_rut_depth(self, wheel: int, x: float) -> float:
+        """Depth [m] of the rut wheel ``wheel`` runs in at ``x`` [m] (0 on fresh soil)."""
+        reads = self.wheels[wheel].reads
+        return 0.0 if reads is None else self.layers[reads][self._cell(wheel, x)]
+
+    def _cell(self, wheel: int, x: float) -> int:
+        c = int((x - self.terrain.x_min) / self.terrain.cell_size + 0.5)
+        if not 0 <= c < self.cells:
+            raise ContactError(self.names[wheel], f"x = {x:.3f} m is off the recorded track "
+                               f"[{self.terrain.x_min:g}, {self.terrain.x_max:g}] m")
+        return c
+
+    # -- the per-step force law -----------------------------------------------
+    def evaluate(self, x, height, vertical_velocity, forward_velocity, spin_rate) -> ContactState:
+        """Contact state of every wheel; see :class:`terrain.interface.WheelContact`."""
+        out = ContactState(*([] for _ in range(11)))
+        v0 = self.terrain.velocity_floor
+        for i, w in enumerate(self.wheels):
+            cell = self._cell(i, x[i])
+            h1 = 0.0 if w.reads is None else self.layers[w.reads][cell]
+            delta = w.R0 - height[i] - h1
+            vx, omega = forward_velocity[i], spin_rate[i]
+            if not (delta < w.R0):
+                raise ContactError(w.name, f"penetration {delta:.4g} m reached the wheel "
+                                   f"radius {w.R0:g} m (sank to the axle)")
+            if delta <= 0.0:
+                _append(out, 0.0, 0.0, 0.0, w.R0, _slip(omega * w.R0, vx, v0)[0], 0.0, 0.0,
+                        0.0, 0.0, h1, 0.0)
+                continue
+            L = math.sqrt(delta * (w.D - delta))
+            if h1 > 0.0:
+                ku = w.k0 + w.Au * h1
+                ze = w.k * h1 ** w.n / ku
+                dz = _split_in_rut(w, delta, L, h1, ku, ze, self._guess[i])
+                new_depth = h1 + max(dz - ze, 0.0)
+                R_c = w.B * w.k * (new_depth ** (w.n + 1.0) - h1 ** (w.n + 1.0)) / (w.n + 1.0)
+            else:
+                dz = _split_fresh(w, delta, L, self._guess[i])
+                new_depth = dz
+                R_c = w.B * w.k * dz ** (w.n + 1.0) / (w.n + 1.0)
+            self._guess[i] = dz
+            f0 = delta - dz
+            elastic = w.cz * f0
+            normal = elastic - w.dz_damping * vertical_velocity[i]
+            if normal < 0.0:
+                normal = 0.0
+            r_e = w.R0 - f0
+            s, ds_domega = _slip(omega * r_e, vx, v0, r_e)
+            if h1 > 0.0:
+                U, dU = _shear_in_rut(w, s, L, h1, ku, ze, dz)
+            else:
+                U, dU = _shear_fresh(w, s, L, dz)
+            R = R_c + w.hysteresis * elastic * f0 / w.D          # paper eq. 5 + sec. 2.2
+            direction = 0.5 * (vx + omega * r_e) / v0            # fades in below v0
+            R *= 1.0 if direction >= 1.0 else (-1.0 if direction <= -1.0 else direction)
+            _append(out, normal, R, U, r_e, s, dU, dU * ds_domega, dz, f0, new_depth, L)
+        return out
+
+    def commit(self, x, state: ContactState) -> None:
+        """Write each wheel's rut over the cells it crossed since the last commit."""
+        for i in range(len(self.wheels)):
+            c = self._cell(i, x[i])
+            last = self._last_cell[i]
+            depth = state.rut_depth[i]
+            layer = self.layers[i]
+            lo, hi = (c, c) if last is None else (min(last, c), max(last, c))
+            for j in range(lo, hi + 1):
+                if depth > layer[j]:
+                    layer[j] = depth
+            self._last_cell[i] = c
+
+
+def _append(out: ContactState, *values) -> None:
+    for lst, v in zip((out.normal, out.rolling_resistance, out.circumferential,
+                       out.effective_radius, out.slip, out.slip_stiffness, out.spin_stiffness,
+                       out.sinkage, out.deflection, out.rut_depth, out.contact_length), values):
+        lst.append(v)
+
+
+def _assign_lanes(setups: list[WheelSetup]) -> list[tuple[int, int | None]]:
+    """Group wheels into tracks by lateral position (within half a tire width) and
+    order each track front (largest x) first: (lane, wheel it follows or None)."""
+    lanes: list[list[int]] = []
+    for i, w in enumerate(setups):
+        for lane in lanes:
+            ref = setups[lane[0]]
+            if abs(ref.lateral_position - w.lateral_position) < 0.5 * w.tire.width:
+                lane.append(i)
+                break
+        else:
+            lanes.append([i])
+    result: list[tuple[int, int | None]] = [(0, None)] * len(setups)
+    for li, lane in enumerate(lanes):
+        order = sorted(lane, key=lambda j: -setups[j].longitudinal_position)
+        for pos, j in enumerate(order):
+            result[j] = (li, None if pos == 0 else order[pos - 1])
+    return result
+
+
+def _slip(rolling_speed: float, v: float, v0: float, r_e: float = 0.0):
+    """Regularised slip s = (omega r_e - v) / max(|omega r_e|, |v|, v0) [-] and
+    ds/d(omega) [s/rad] (MODEL.md: a regularised form of s = 1 - v/(omega r_e))."""
+    a, b = abs(rolling_speed), abs(v)
+    if a >= b and a >= v0:
+        s = (rolling_speed - v) / a
+        return s, (v / (rolling_speed * rolling_speed) * r_e * (1.0 if rolling_speed > 0 else -1.0)
+                   if a > 0 else 0.0)
+    denom = b if b >= v0 else v0
+    return (rolling_speed - v) / denom, r_e / denom
+
+
+def _split_fresh(w: _Wheel, delta: float, L: float, guess: float) -> float:
+    """Sinkage dz in [0, delta] of A L dz^n = c_z (delta - dz) (fresh soil),
+    bracketed Newton warm-started from the last step's value."""
+    A = w.A_fresh * L
+    n, cz = w.n, w.cz
+    lo, hi = 0.0, delta
+    z = guess if 0.0 < guess < delta else 0.5 * delta
+    for _ in range(100):
+        zn = z ** n
+        g = A * zn - cz * (delta - z)
+        if g < 0.0:
+            lo = z
+        else:
+            hi = z
+        step = g / (n * A * zn / z + cz)
+        z_new = z - step
+        if not lo < z_new < hi:
+            z_new = 0.5 * (lo + hi)
+        if abs(z_new - z) <= 1e-15 * delta:
+            return z_new
+        z = z_new
+    return z
+
+
+def _rut_moment(w: _Wheel, h1: float, ku: float, ze: float, dz: float):
+    """I(dz) = int_0^dz p z' dz' and p(dz) for the reloading law (scalar twin of
+    :func:`terrain.sinkage.rut_moment`)."""
+    if dz <= ze:
+        return ku * dz ** 3 / 3.0, ku * dz
+    n, k = w.n, w.k
+    a = h1 - ze
+    h2 = a + dz
+    I = (ku * ze ** 3 / 3.0 + k * ((h2 ** (n + 2.0) - h1 ** (n + 2.0)) / (n + 2.0)
+                                   - a * (h2 ** (n + 1.0) - h1 ** (n + 1.0)) / (n + 1.0)))
+    return I, k * h2 ** n
+
+
+def _split_in_rut(w: _Wheel, delta, L, h1, ku, ze, guess) -> float:
+    """Sinkage dz in [0, delta] below a rut: 2 B L I(dz)/dz^2 = c_z (delta - dz)."""
+    lo, hi = 0.0, delta
+    z = guess if 0.0 < guess < delta else 0.5 * delta
+    c = 2.0 * w.B * L
+    for _ in range(200):
+        I, p = _rut_moment(w, h1, ku, ze, z)
+        g = c * I / (z * z) - w.cz * (delta - z)
+        if g < 0.0:
+            lo = z
+        else:
+            hi = z
+        dg = c * (p / z - 2.0 * I / z ** 3) + w.cz
+        z_new = z - g / dg
+        if not lo < z_new < hi:
+            z_new = 0.5 * (lo + hi)
+        if abs(z_new - z) <= 1e-15 * delta:
+            return z_new
+        z = z_new
+    return z
+
+
+def _shear_fresh(w: _Wheel, s: float, L: float, dz: float):
+    """U(s) [N] and dU/ds [N], closed form (paper eq. 8; :mod:`terrain.shear`)."""
+    y = abs(s) * L / w.K
+    f1, d1, f2, d2 = janosi_terms_scalar(y, w.a, w.gamma_a)
+    cohesive = w.B * w.c * L
+    frictional = w.B * w.tan_phi * w.k * dz ** w.n * L
+    U = cohesive * f1 + frictional * f2
+    return (U if s >= 0 else -U), (cohesive * d1 + frictional * d2) * L / w.K
+
+
+def _shear_in_rut(w: _Wheel, s, L, h1, ku, ze, dz):
+    """U(s) and dU/ds in a rut by Gauss-Legendre quadrature in t = sqrt(x/L), split
+    at the end of the elastic range (scalar twin of shear_force_quadrature)."""
+    t_e = ze / dz if 0.0 < ze < dz else 0.5
+    a_s = abs(s)
+    U = dU = 0.0
+    for a, b in ((0.0, t_e), (t_e, 1.0)):
+        span = b - a
+        for t0, w0 in zip(_GL_T, _GL_W):
+            t = a + span * t0
+            zp = dz * t
+            p = ku * zp if zp <= ze else w.k * (h1 + zp - ze) ** w.n
+            x = L * t * t
+            decay = math.exp(-a_s * x / w.K)
+            weight = span * w0 * 2.0 * L * t * (w.c + p * w.tan_phi)
+            U += (1.0 - decay) * weight
+            dU += x / w.K * decay * weight
+    U *= w.B
+    return (U if s >= 0 else -U), w.B * dU

@@ -1,0 +1,183 @@
+"""One wheel in steady state: the paper's model, MODEL.md steps 1-9.
+
+:func:`solve_wheel` composes the pieces (closure -> sinkage and deflection ->
+geometry -> resistances -> shear) for scalars or NumPy arrays (broadcast over
+load, inflation, slip and the depth of an earlier rut).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from terrain import resistance, shear, sinkage
+from terrain.soil import Soil
+from terrain.validation import check_range
+
+CLOSURES = ("stiffness", "pressure")
+
+
+@dataclass(frozen=True)
+class WheelResult:
+    """Steady state of one wheel (or arrays of them).  SI units throughout.
+
+    Attributes
+    ----------
+    load, inflation, slip : inputs [N], [Pa], [-]
+    prior_rut_depth : rut depth left by earlier passes [m] (0 on fresh soil)
+    sinkage : z0, new sinkage below the local surface [m]
+    rut_depth : depth of the rut left behind, below the original surface [m]
+    deflection : tire deflection f0 [m]
+    contact_length : L [m]
+    surrogate_diameter : D* [m]
+    bottom_pressure : ground pressure at the rut bottom [Pa]
+    effective_radius : r_e = D/2 - f0 [m]
+    compaction_resistance : R_c [N]
+    tire_resistance : R_t [N]
+    rolling_resistance : R = R_c + R_t [N]
+    circumferential_force : U(slip) [N]
+    max_circumferential_force : U_max [N]
+    drawbar_pull : T = U - R [N]
+    deflection_exceeded : f0 above the tire's allowed maximum (bool)
+    vertical_residual : (F_z,soil - F_z) / F_z of the solved equilibrium [-]
+    """
+
+    load: np.ndarray
+    inflation: np.ndarray
+    slip: np.ndarray
+    prior_rut_depth: np.ndarray
+    sinkage: np.ndarray
+    rut_depth: np.ndarray
+    deflection: np.ndarray
+    contact_length: np.ndarray
+    surrogate_diameter: np.ndarray
+    bottom_pressure: np.ndarray
+    effective_radius: np.ndarray
+    compaction_resistance: np.ndarray
+    tire_resistance: np.ndarray
+    rolling_resistance: np.ndarray
+    circumferential_force: np.ndarray
+    max_circumferential_force: np.ndarray
+    drawbar_pull: np.ndarray
+    deflection_exceeded: np.ndarray
+    vertical_residual: np.ndarray
+
+    def to_dict(self) -> dict:
+        """Plain-Python dict (floats, bools or lists) of every attribute."""
+        return {f.name: np.asarray(getattr(self, f.name)).tolist() for f in fields(self)}
+
+
+def _pressure_closure_sinkage(k, n, B, D, Fz, h1, k_0, A_u, p_g):
+    """z0 and f0 of the ``pressure`` closure (Bekker/Wong; MODEL.md step 5): the rigid
+    wheel stands if its bottom pressure is <= p_g = p_i + p_c; otherwise the bottom
+    pressure is p_g, L follows from F_z, and f0 from (z0+f0)(D-z0-f0) = L^2 (smaller root)."""
+    p1, ku, ze = sinkage.reload_parameters(k, n, k_0, A_u, h1)
+    zero = np.zeros(np.broadcast(Fz, h1).shape)
+    dz_rigid = sinkage.sinkage_in_rut(k, n, B, D, Fz, zero, h1, k_0, A_u) if np.any(h1 > 0) \
+        else sinkage.sinkage_fresh(k, n, B, D, Fz, zero)
+    p_rigid = sinkage.rut_pressure(k, n, h1, ku, ze, dz_rigid)
+    elastic = p_rigid > p_g
+    # depth below the rut bottom at which the pressure reaches p_g
+    dz_g = np.where(p_g <= p1, p_g / np.where(ku > 0, ku, 1.0),
+                    ze + (p_g / k) ** (1.0 / n) - h1)
+    dz_g = np.where(elastic, dz_g, dz_rigid)
+    I, _ = sinkage.rut_moment(k, n, h1, ku, ze, dz_g)
+    L = np.where(elastic, Fz * dz_g ** 2 / (2.0 * B * np.where(I > 0, I, 1.0)), 0.0)
+    if np.any(elastic & (L >= 0.5 * D)):
+        bad = elastic & (L >= 0.5 * D)
+        Fz_bad, L_bad = sinkage._first(bad, Fz, L)
+        limit = Fz_bad * 0.5 * float(np.max(D)) / L_bad  # L grows linearly with F_z here
+        raise ValueError(f"load = {Fz_bad!r} N needs a contact length {L_bad:.4g} m longer than "
+                         f"the tire radius under the pressure closure's ground-pressure limit; "
+                         f"valid range: 0 < load < {limit:.6g} N")
+    w = 0.5 * D - np.sqrt(np.maximum(0.25 * D * D - L * L, 0.0))
+    f0 = np.where(elastic, np.maximum(w - dz_g, 0.0), 0.0)
+    return dz_g, f0
+
+
+def solve_wheel(soil: Soil, tire, load, inflation, slip=0.0, closure: str = "stiffness",
+                rut_depth=0.0) -> WheelResult:
+    """Steady state of a wheel on soil (MODEL.md steps 1-9).
+
+    Parameters
+    ----------
+    soil : terrain.Soil
+        The soil (SI).
+    tire : vehicle.Tire or compatible
+        Needs ``diameter`` [m], ``width`` [m], ``stiffness(p)`` [N/m],
+        ``carcass_pressure`` [Pa], ``hysteresis`` [-], ``max_deflection`` [m],
+        ``check_inflation(p)``.
+    load : array_like
+        Wheel load F_z [N], > 0.
+    inflation : array_like
+        Inflation pressure p_i [Pa], inside the tire's range.
+    slip : array_like
+        Slip s [-] in [-1, 1] (s = 1 - v/(omega r_e) for a driven wheel).
+    closure : {"stiffness", "pressure"}
+        How the deflection follows from the pressure (MODEL.md step 5).
+    rut_depth : array_like
+        Depth [m] of a rut left by earlier passes (multi-pass); 0 = fresh soil.
+
+    Returns
+    -------
+    WheelResult
+    """
+    if closure not in CLOSURES:
+        raise ValueError(f"closure = {closure!r} is unknown; valid closures: "
+                         f"{', '.join(CLOSURES)}")
+    Fz = check_range("load", load, 0.0, 1e8, "N", low_open=True)
+    p_i = tire.check_inflation(inflation)
+    s = check_range("slip", slip, -1.0, 1.0, "-")
+    h1 = check_range("rut_depth", rut_depth, 0.0, tire.diameter / 2, "m", high_open=True)
+    B, D = tire.width, tire.diameter
+    k, n = soil.modulus(B), soil.n
+    Fz, p_i, s, h1 = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (Fz, p_i, s, h1)))
+    multipass = np.any(h1 > 0)
+
+    if closure == "stiffness":
+        c_z = tire.stiffness(p_i)
+        f0 = Fz / c_z
+        if np.any(f0 >= 0.5 * D):
+            bad = f0 >= 0.5 * D
+            Fz_bad, cz_bad = sinkage._first(bad, Fz, c_z)
+            raise ValueError(f"load = {Fz_bad!r} N would deflect the tire beyond its radius "
+                             f"{D / 2:g} m (stiffness {cz_bad:.4g} N/m); valid range: "
+                             f"0 < load < {cz_bad * D / 2:.4g} N")
+        z0 = sinkage.sinkage_in_rut(k, n, B, D, Fz, f0, h1, soil.reload_base,
+                                     soil.reload_slope) if multipass \
+            else sinkage.sinkage_fresh(k, n, B, D, Fz, f0)
+    else:
+        z0, f0 = _pressure_closure_sinkage(k, n, B, D, Fz, h1, soil.reload_base,
+                                           soil.reload_slope,
+                                           p_i + tire.carcass_pressure)
+
+    L = sinkage.contact_length(z0, f0, D)
+    if multipass:
+        p1, ku, ze = sinkage.reload_parameters(k, n, soil.reload_base, soil.reload_slope, h1)
+        carried, _ = sinkage.rut_load(k, n, B, h1, ku, ze, z0, L)
+        new_depth = h1 + np.maximum(z0 - ze, 0.0)
+        R_c = resistance.compaction_resistance_in_rut(k, n, B, h1, new_depth)
+        bottom = sinkage.rut_pressure(k, n, h1, ku, ze, z0)
+        split = np.where((ze > 0) & (ze < z0), ze / np.where(z0 > 0, z0, 1.0), 0.5)
+        U = shear.shear_force_quadrature(
+            s, B, L, lambda t: sinkage.rut_pressure(k, n, h1[..., None], ku[..., None],
+                                                    ze[..., None], z0[..., None] * t),
+            soil.c, soil.phi, soil.K, split=split)
+    else:
+        carried = sinkage.fresh_soil_load(k, n, B, z0, L)
+        new_depth = z0
+        R_c = resistance.compaction_resistance(k, n, B, z0)
+        bottom = k * z0 ** n
+        U = shear.janosi_circumferential_force(s, B, L, bottom, n, soil.c, soil.phi, soil.K)
+    R_t = resistance.tire_resistance(tire.hysteresis, Fz, f0, D)
+    U_max = shear.max_circumferential_force(B, L, Fz, soil.c, soil.phi)
+    R = R_c + R_t
+    return WheelResult(
+        load=Fz, inflation=p_i, slip=s, prior_rut_depth=h1, sinkage=z0, rut_depth=new_depth,
+        deflection=f0, contact_length=L, surrogate_diameter=sinkage.surrogate_diameter(z0, L),
+        bottom_pressure=bottom, effective_radius=0.5 * D - f0, compaction_resistance=R_c,
+        tire_resistance=R_t, rolling_resistance=R, circumferential_force=U,
+        max_circumferential_force=U_max, drawbar_pull=U - R,
+        deflection_exceeded=f0 > tire.max_deflection,
+        vertical_residual=(carried - Fz) / Fz,
+    )

@@ -1,0 +1,36 @@
+"""Input checks that raise one clear ``ValueError`` naming parameter, value and range."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def _describe(value) -> str:
+    arr = np.asarray(value)
+    if arr.ndim == 0:
+        return repr(float(arr)) if arr.dtype.kind in "fiub" else repr(value)
+    return f"array of shape {arr.shape}"
+
+
+def check_range(name: str, value, low: float = -math.inf, high: float = math.inf,
+                unit: str = "", low_open: bool = False, high_open: bool = False):
+    """Return ``value`` as float or float array if every entry is finite and inside
+    the range, else raise ``ValueError`` naming ``name``, the offending value and
+    the valid range.  ``low_open``/``high_open`` exclude the bounds."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} = {value!r} is not a number") from None
+    bad = ~np.isfinite(arr)
+    bad |= (arr <= low) if low_open else (arr < low)
+    bad |= (arr >= high) if high_open else (arr > high)
+    if np.any(bad):
+        first = float(arr[bad].flat[0]) if arr.ndim else float(arr)
+        lo = "(" if low_open else "["
+        hi = ")" if high_open else "]"
+        where = "" if arr.ndim == 0 else f" (entry {int(np.flatnonzero(bad.ravel())[0])} of {_describe(value)})"
+        u = f" {unit}" if unit and unit != "-" else ""
+        raise ValueError(f"{name} = {first!r}{u}{where} is outside the valid range "
+                         f"{lo}{low:g}, {high:g}{hi}{u}")
+    return float(arr) if arr.ndim == 0 else arr

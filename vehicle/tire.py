@@ -1,0 +1,127 @@
+"""Tires: dimensions and the load-deflection law on a rigid plate."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from terrain.validation import check_range
+
+
+@dataclass(frozen=True)
+class Tire:
+    """A pneumatic tire as the wheel-soil model sees it.
+
+    Parameters
+    ----------
+    diameter : float
+        Unloaded outer diameter D [m].
+    width : float
+        Section width B [m] (the contact width in the soil model).
+    stiffness_base : float
+        c_z0 [N/m], vertical stiffness at zero inflation pressure.
+    stiffness_slope : float
+        c_zp [N/m per Pa]; the vertical stiffness on a rigid plate is
+        c_z(p_i) = c_z0 + c_zp * p_i (MODEL.md step 5, "stiffness" closure).
+    carcass_pressure : float
+        p_c [Pa], carcass stiffness pressure; ground pressure limit
+        p_g = p_i + p_c (Bekker/Wong, "pressure" closure).
+    hysteresis : float
+        C_h [-], tire rolling loss R_t = C_h * F_z * f0 / D (paper sec. 2.2).
+    max_deflection : float
+        Allowed maximum deflection f_max [m]; larger deflections are reported.
+    min_inflation, max_inflation : float
+        Valid inflation pressure range [Pa].
+    mass : float
+        Mass of tire and rim [kg].
+    spin_inertia : float
+        Moment of inertia about the axle [kg m^2].
+    vertical_damping : float
+        Tire vertical damping [N s/m], used in the time domain only.
+    name : str
+        Designation, e.g. ``"14.00 R 20"``.
+    sources : dict
+        Where each number comes from (or ``"estimate"``).
+    """
+
+    diameter: float
+    width: float
+    stiffness_base: float
+    stiffness_slope: float
+    carcass_pressure: float
+    hysteresis: float
+    max_deflection: float = math.inf
+    min_inflation: float = 0.5e5
+    max_inflation: float = 10e5
+    mass: float = 150.0
+    spin_inertia: float = 30.0
+    vertical_damping: float = 4.0e3
+    name: str = "custom"
+    sources: dict = field(default_factory=dict, compare=False)
+
+    def __post_init__(self):
+        check_range("tire.diameter", self.diameter, 0.0, 10.0, "m", low_open=True)
+        check_range("tire.width", self.width, 0.0, self.diameter, "m", low_open=True)
+        check_range("tire.stiffness_base", self.stiffness_base, 0.0, 1e9, "N/m")
+        check_range("tire.stiffness_slope", self.stiffness_slope, 0.0, 1e3, "N/m per Pa")
+        if self.stiffness_base <= 0 and self.stiffness_slope <= 0:
+            raise ValueError("tire.stiffness_base and tire.stiffness_slope are both 0: "
+                             "the tire would have no vertical stiffness")
+        check_range("tire.carcass_pressure", self.carcass_pressure, 0.0, 1e7, "Pa")
+        check_range("tire.hysteresis", self.hysteresis, 0.0, 1.0, "-")
+        if not (self.max_deflection == math.inf):
+            check_range("tire.max_deflection", self.max_deflection, 0.0, self.diameter / 2,
+                        "m", low_open=True)
+        check_range("tire.min_inflation", self.min_inflation, 0.0, 1e7, "Pa")
+        check_range("tire.max_inflation", self.max_inflation, self.min_inflation, 1e7, "Pa",
+                    low_open=True)
+        check_range("tire.mass", self.mass, 0.0, 1e4, "kg", low_open=True)
+        check_range("tire.spin_inertia", self.spin_inertia, 0.0, 1e4, "kg m^2", low_open=True)
+        check_range("tire.vertical_damping", self.vertical_damping, 0.0, 1e7, "N s/m")
+
+    def stiffness(self, inflation):
+        """Vertical stiffness c_z(p_i) = c_z0 + c_zp * p_i [N/m] on a rigid plate
+        (MODEL.md step 5) for inflation pressure ``inflation`` [Pa]."""
+        return self.stiffness_base + self.stiffness_slope * inflation
+
+    def check_inflation(self, inflation):
+        """Return ``inflation`` [Pa] if inside the tire's range, else raise ValueError."""
+        return check_range("inflation", inflation, self.min_inflation, self.max_inflation, "Pa")
+
+
+#: The MAN type 451's tire.  Dimensions from the ETRTO/Michelin XZL data for
+#: 14.00 R 20 (overall diameter about 1.24 m, section width about 0.375 m); the
+#: load-deflection law, carcass pressure and hysteresis are estimates chosen to
+#: give a deflection of about 10 % of the section height at 7.5 bar and the
+#: rated load, and about 30 % at 1.5 bar (CTIS sand setting).
+TIRE_14_00_R_20 = Tire(
+    diameter=1.24,
+    width=0.375,
+    stiffness_base=150e3,
+    stiffness_slope=0.9,
+    carcass_pressure=0.7e5,
+    hysteresis=0.15,
+    max_deflection=0.12,
+    min_inflation=1.0e5,
+    max_inflation=8.0e5,
+    mass=180.0,
+    spin_inertia=35.0,
+    vertical_damping=4.0e3,
+    name="14.00 R 20",
+    sources={
+        "diameter": "ETRTO / Michelin XZL 14.00 R 20 data book: 1240 mm (rounded)",
+        "width": "ETRTO 14.00 R 20 section width 375 mm",
+        "stiffness_base": "estimate",
+        "stiffness_slope": "estimate",
+        "carcass_pressure": "estimate (Wong: 0.3-1 bar for large off-road tires)",
+        "hysteresis": "estimate (paper sec. 2.2: order 0.1-0.3)",
+        "max_deflection": "estimate: about 1/3 of the section height 0.366 m",
+        "min_inflation": "paper's lowest test pressure 1.5 bar, margin to 1.0 bar",
+        "max_inflation": "paper's road pressure 7.5 bar, margin to 8.0 bar",
+        "mass": "estimate (tire about 120 kg plus rim)",
+        "spin_inertia": "estimate",
+        "vertical_damping": "estimate",
+    },
+)
+
+#: Tires by designation.
+TIRES = {TIRE_14_00_R_20.name: TIRE_14_00_R_20}
