@@ -1,2 +1,9 @@
 """Sub-commands that live in their own modules: each entry registers a parser."""
-REGISTRY = []
+
+
+def _tow_test(sub):
+    from scenarios import tow_test
+    tow_test.add_parser(sub)
+
+
+REGISTRY = [_tow_test]

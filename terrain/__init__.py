@@ -9,3 +9,6 @@ __all__ += ["SOILS", "Soil", "get_soil", "load_soils", "CLOSURES", "WheelResult"
 from terrain.soft_soil import ContactError, SoftSoil
 
 __all__ += ["ContactError", "SoftSoil"]
+from terrain.rigid import RigidGround
+
+__all__ += ["RigidGround"]

@@ -13,7 +13,10 @@ Sign conventions (all SI):
 * A wheel rolling forward has a positive spin rate ``omega`` [rad/s]
   (rotation about the wheel's axle, pointing left).
 * ``normal`` [N] pushes the wheel up; ``rolling_resistance`` [N] acts at the
-  wheel centre against the direction of travel; ``circumferential`` [N] (U)
+  wheel centre along -x (positive for a wheel rolling forward): the terrain
+  signs it and fades it in as the wheel starts to roll (R opposes the tire's
+  rolling over the soil, speed omega r_e), so a wheel that does not roll feels
+  none; ``circumferential`` [N] (U)
   acts forward at the contact point, i.e. it is a forward force at the centre
   plus a torque ``-circumferential * effective_radius`` about the axle.
 
@@ -64,7 +67,8 @@ class ContactState:
     Attributes
     ----------
     normal : vertical support force [N]
-    rolling_resistance : R = R_c + R_t [N], >= 0, against travel
+    rolling_resistance : R = R_c + R_t [N] along -x, signed and faded by the
+        terrain (see the module docstring)
     circumferential : U(slip) [N], forward at the contact point
     effective_radius : rolling radius r_e = D/2 - f0 [m]
     slip : regularised slip [-], in [-1, 1]

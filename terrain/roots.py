@@ -16,7 +16,8 @@ def bracketed_newton(fun, lo, hi, x0=None, rtol=4e-16, atol=0.0, check_bracket=T
     ``fun(x)`` returns ``(f, dfdx)``; ``f(lo) <= 0 <= f(hi)`` is the caller's
     contract (checked unless ``check_bracket`` is False because the caller has
     proven it: entries that violate it raise ``ValueError``).  Stops
-    when every step is below ``rtol*|x| + atol`` or the residual is zero.
+    when, for every entry, the step or the bracket is below ``rtol*|x| + atol``
+    or the residual is zero.
     """
     lo, hi = (a.copy() for a in np.broadcast_arrays(np.asarray(lo, dtype=float),
                                                      np.asarray(hi, dtype=float)))
@@ -35,13 +36,15 @@ def bracketed_newton(fun, lo, hi, x0=None, rtol=4e-16, atol=0.0, check_bracket=T
         with np.errstate(divide="ignore", invalid="ignore"):
             step = f / df
         x_new = np.asarray(x - step)
-        # outside the bracket, or NaN (comparisons with NaN are False): bisect
-        outside = ~((x_new >= lo) & (x_new <= hi))
+        # outside the open bracket (a step onto an end point cycles when the
+        # residual is rounding noise), or NaN (comparisons are False): bisect
+        outside = ~((x_new > lo) & (x_new < hi)) & (f != 0)
         if np.any(outside):
             np.copyto(x_new, 0.5 * (lo + hi), where=outside)
             step = x - x_new
         x = x_new
-        if np.all((np.abs(step) <= rtol * np.abs(x) + atol) | (f == 0)):
+        tol = rtol * np.abs(x) + atol
+        if np.all((np.abs(step) <= tol) | (f == 0) | (hi - lo <= tol)):
             break
     else:  # pragma: no cover - bisection guarantees convergence
         raise RuntimeError("bracketed_newton did not converge")

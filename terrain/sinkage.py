@@ -180,4 +180,6 @@ def sinkage_in_rut(k, n, width, diameter, load, deflection, rut_depth, reload_ba
         dL = 0.5 * (q - w) / L
         return F - Fz, dF_fixed_L + np.where(dz > 0, F / L * dL, 0.0)
 
-    return bracketed_newton(residual, np.zeros_like(Fz), z_hi, rtol=4e-16, atol=1e-300)
+    # rtol 1e-14: the closed form of I(dz) loses a few digits to cancellation when
+    # dz << h1, so steps of a few ulps are rounding noise, not progress
+    return bracketed_newton(residual, np.zeros_like(Fz), z_hi, rtol=1e-14, atol=1e-300)

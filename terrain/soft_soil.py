@@ -85,8 +85,11 @@ class SoftSoil:
         Resolution of the rut record [m].
     velocity_floor : float
         v_0 [m/s] of the regularised slip s = (omega r_e - v) / max(|omega r_e|,
-        |v|, v_0), and of the direction of R, which fades in below v_0 so that a
-        wheel at rest feels no rolling resistance.
+        |v|, v_0), and of the direction of R: R opposes the tire's rolling over
+        the soil (speed omega r_e) and fades in below v_0, so that a wheel that
+        does not roll (at rest, or standing in its rut while the truck is held)
+        compacts nothing and feels no rolling resistance, while a front wheel
+        spinning at standstill keeps its R (paper: T = U - R at full slip).
     """
 
     def __init__(self, soil: Soil, x_min: float = -20.0, x_max: float = 400.0,
@@ -96,6 +99,13 @@ class SoftSoil:
         self.x_max = check_range("x_max", x_max, x_min, 1e6, "m", low_open=True)
         self.cell_size = check_range("cell_size", cell_size, 1e-4, 1.0, "m")
         self.velocity_floor = check_range("velocity_floor", velocity_floor, 1e-6, 10.0, "m/s")
+
+    def static_penetration(self, wheel: WheelSetup, load: float) -> float:
+        """Penetration delta = z0 + f0 [m] of the undeformed tire below fresh soil
+        under a wheel at rest carrying ``load`` [N] (the steady state, MODEL.md 3-5)."""
+        from terrain.steady_state import solve_wheel
+        r = solve_wheel(self.soil, wheel.tire, load, wheel.inflation, 0.0)
+        return float(r.sinkage + r.deflection)
 
     def bind(self, wheels) -> "SoftSoilContact":
         """Bind wheels; wheels within half a tire width laterally share a track,
@@ -194,7 +204,9 @@ class SoftSoilContact:
             else:
                 U, dU = _shear_fresh(w, s, L, dz)
             R = R_c + w.hysteresis * elastic * f0 / w.D          # paper eq. 5 + sec. 2.2
-            direction = 0.5 * (vx + omega * r_e) / v0            # fades in below v0
+            # R acts against the rolling of the tire over the soil: it needs the wheel
+            # to roll (a wheel at rest compacts nothing) and fades in below v0
+            direction = omega * r_e / v0
             R *= 1.0 if direction >= 1.0 else (-1.0 if direction <= -1.0 else direction)
             _append(out, normal, R, U, r_e, s, dU, dU * ds_domega, dz, f0, new_depth, L)
         return out

@@ -1,0 +1,169 @@
+"""Rigid ground: a stiff tire on a flat road, no rut.
+
+For tests of the vehicle model and for road runs.  It implements the
+:mod:`terrain.interface` protocol with the same slip regularisation as the
+soft soil, so that the truck's time integration can be checked on a terrain
+whose answers are known in closed form:
+
+* normal force, tire in compression only (MODEL.md step 5, "stiffness" law,
+  plus the tire's vertical damping d_z):
+  ``N = max(0, c_z(p_i) f0 - d_z v_z)`` with the penetration of the undeformed
+  tire ``f0 = max(0, D/2 - height)``;
+* effective rolling radius ``r_e = D/2 - f0`` (MODEL.md, slip definition);
+* regularised slip ``s = (w r_e - v) / max(|w r_e|, |v|, v_eps)``, which is
+  ``1 - v/(w r_e)`` when driving and ``w r_e / v - 1`` when braking;
+* circumferential force, a simple exponential friction law
+  ``U = mu N (1 - exp(-|s|/s0)) sign(s)``, ``dU/ds = mu N exp(-|s|/s0) / s0``;
+* rolling resistance, the tire's own loss only (paper sec. 2.2):
+  ``R = C_h N f0 / D``, against the tire's rolling (speed w r_e) and faded in
+  below v_eps with the factor clip(w r_e / v_eps, -1, 1), as the soft soil
+  does: a wheel that does not roll feels none.
+* spin stiffness ``dU/dw = dU/ds ds/dw`` with, for the branch d = |w r_e|,
+  ds/dw = r_e v / (w r_e)^2 sign(w r_e), otherwise ds/dw = r_e / d.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+from terrain.interface import ContactState, WheelSetup
+from terrain.validation import check_range
+
+
+@dataclass(frozen=True)
+class RigidGround:
+    """Flat rigid ground at z = 0.
+
+    Parameters
+    ----------
+    friction : float
+        Friction coefficient mu [-] (dry road about 0.8).
+    slip_scale : float
+        s0 [-], slip at which U reaches 63 % of mu N.
+    slip_velocity : float
+        v_eps [m/s], regularisation speed of the slip near standstill.
+    """
+
+    friction: float = 0.8
+    slip_scale: float = 0.05
+    slip_velocity: float = 0.05
+
+    def __post_init__(self):
+        check_range("friction", self.friction, 0.0, 3.0, "-")
+        check_range("slip_scale", self.slip_scale, 0.0, 1.0, "-", low_open=True)
+        check_range("slip_velocity", self.slip_velocity, 0.0, 10.0, "m/s", low_open=True)
+
+    def bind(self, wheels: Sequence[WheelSetup]) -> "RigidContact":
+        """Bind wheels (their tires and inflation pressures) to this ground."""
+        return RigidContact(self, wheels)
+
+    def static_penetration(self, wheel: WheelSetup, load: float) -> float:
+        """Penetration f0 = N / c_z(p_i) [m] of wheel ``wheel`` under the
+        static load ``load`` [N]: the wheel centre stands at D/2 - f0."""
+        check_range(f"load on wheel {wheel.name}", load, 0.0, math.inf, "N")
+        return load / wheel.tire.stiffness(wheel.inflation)
+
+
+class RigidContact:
+    """Wheels bound to a :class:`RigidGround` (see :mod:`terrain.interface`).
+
+    ``slip_velocity`` [m/s] is exposed for vehicle codes that need the slip's
+    derivative.
+    """
+
+    def __init__(self, ground: RigidGround, wheels: Sequence[WheelSetup]):
+        if len(wheels) == 0:
+            raise ValueError("RigidGround.bind: no wheels given")
+        self.names = [w.name for w in wheels]
+        for w in wheels:
+            w.tire.check_inflation(w.inflation)
+        self.slip_velocity = ground.slip_velocity
+        self._mu = ground.friction
+        self._inv_s0 = 1.0 / ground.slip_scale
+        self._c = [w.tire.stiffness(w.inflation) for w in wheels]
+        self._d = [w.tire.vertical_damping for w in wheels]
+        self._r0 = [0.5 * w.tire.diameter for w in wheels]
+        self._ch_over_d = [w.tire.hysteresis / w.tire.diameter for w in wheels]
+        # about the section height: beyond it the rim would be on the ground
+        self._fmax = [min(0.9 * 0.5 * w.tire.diameter, 3.0 * w.tire.max_deflection)
+                      if math.isfinite(w.tire.max_deflection) else 0.9 * 0.5 * w.tire.diameter
+                      for w in wheels]
+        self._range = range(len(wheels))
+
+    def evaluate(self, x, height, vertical_velocity, forward_velocity, spin_rate):
+        """Contact forces; see :meth:`terrain.interface.WheelContact.evaluate`.
+        Lengths [m], velocities [m/s], spin rates [rad/s]; forces [N]."""
+        mu, inv_s0, veps = self._mu, self._inv_s0, self.slip_velocity
+        exp = math.exp
+        n = len(self.names)
+        normal = [0.0] * n
+        resist = [0.0] * n
+        circ = [0.0] * n
+        radius = [0.0] * n
+        slip = [0.0] * n
+        kslip = [0.0] * n
+        kspin = [0.0] * n
+        defl = [0.0] * n
+        length = [0.0] * n
+        for i in self._range:
+            r0 = self._r0[i]
+            f0 = r0 - height[i]
+            if f0 < 0.0:
+                f0 = 0.0
+            elif f0 > r0:
+                f0 = r0
+            re = r0 - f0
+            # normal force, tire in compression only (MODEL.md step 5 + damping)
+            fz = self._c[i] * f0 - self._d[i] * vertical_velocity[i] if f0 > 0.0 else 0.0
+            if fz < 0.0:
+                fz = 0.0
+            # regularised slip (MODEL.md "Slip of a driven wheel", regularised)
+            vr = spin_rate[i] * re
+            v = forward_velocity[i]
+            den = abs(vr)
+            if abs(v) > den:
+                den = abs(v)
+            if veps > den:
+                den = veps
+            s = (vr - v) / den
+            if den == abs(vr) and vr != 0.0:
+                dsdw = re * v / (vr * abs(vr))
+            else:
+                dsdw = re / den
+            # exponential friction law U = mu N (1 - exp(-|s|/s0)) sign(s)
+            e = exp(-abs(s) * inv_s0)
+            u = mu * fz * (1.0 - e)
+            circ[i] = u if s >= 0.0 else -u
+            kslip[i] = mu * fz * e * inv_s0
+            kspin[i] = kslip[i] * dsdw
+            normal[i] = fz
+            radius[i] = re
+            slip[i] = s
+            defl[i] = f0
+            # tire rolling loss R_t = C_h N f0 / D (paper sec. 2.2)
+            direction = vr / veps
+            if direction > 1.0:
+                direction = 1.0
+            elif direction < -1.0:
+                direction = -1.0
+            resist[i] = self._ch_over_d[i] * fz * f0 * direction
+            # contact half-length of the deflected circle, L^2 = f0 (D - f0)
+            length[i] = math.sqrt(f0 * (2.0 * r0 - f0))
+        zero = [0.0] * n
+        return ContactState(normal=normal, rolling_resistance=resist, circumferential=circ,
+                            effective_radius=radius, slip=slip, slip_stiffness=kslip,
+                            spin_stiffness=kspin,
+                            sinkage=zero, deflection=defl, rut_depth=list(zero),
+                            contact_length=length)
+
+    def commit(self, x, state):
+        """Rigid ground keeps no memory."""
+        return None
+
+    @property
+    def max_penetration(self):
+        """Per wheel, the deepest penetration [m] the model stands for: 3x the
+        tire's allowed deflection (about the section height), at most 0.9 D/2.
+        A vehicle code treats deeper as divergence."""
+        return list(self._fmax)

@@ -1,0 +1,76 @@
+"""``softsoil steady``: the table, JSON, and bad input as one line with exit 2."""
+import json
+import subprocess
+import sys
+
+import pytest
+
+import terrain
+import vehicle
+from scenarios import cli
+
+
+def run_cli(*args):
+    """Run ``softsoil`` in a subprocess: (exit code, stdout, stderr)."""
+    p = subprocess.run([sys.executable, "-m", "scenarios.cli", *args], capture_output=True,
+                       text=True, timeout=120)
+    return p.returncode, p.stdout, p.stderr
+
+
+def test_json_is_one_object_in_si_matching_solve_wheel(capsys):
+    assert cli.main(["steady", "--soil", "loam", "--pressure", "1.5", "--load", "29400",
+                     "--slip", "0.3", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    r = terrain.solve_wheel(terrain.SOILS["loam"], vehicle.TIRES["14.00 R 20"], 29400, 1.5e5, 0.3)
+    assert data["inflation"] == 1.5e5
+    for key in ("sinkage", "deflection", "contact_length", "surrogate_diameter",
+                "compaction_resistance", "tire_resistance", "rolling_resistance",
+                "circumferential_force", "max_circumferential_force", "drawbar_pull"):
+        assert data[key] == pytest.approx(float(getattr(r, key)), rel=1e-14)
+
+
+def test_paper_table_has_both_soils_three_pressures_and_percentages(capsys):
+    assert cli.main(["steady", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["rows"]
+    assert {(r["soil"], r["wheel"], r["inflation_bar"]) for r in rows} == {
+        (s, w, p) for s in ("loam", "sand") for w in ("front", "rear") for p in (7.5, 2.5, 1.5)}
+    ref = [r for r in rows if r["soil"] == "loam" and r["wheel"] == "front"]
+    assert ref[0]["rolling_resistance_pct"] == 0.0
+    assert ref[2]["rolling_resistance_pct"] == pytest.approx(
+        100 * (ref[2]["rolling_resistance"] / ref[0]["rolling_resistance"] - 1))
+
+
+def test_text_table_prints(capsys):
+    assert cli.main(["steady"]) == 0
+    out = capsys.readouterr().out
+    assert "loam" in out and "sand" in out and "R%" in out
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--soil", "mud", "--pressure", "2", "--load", "2e4"], "soil = 'mud' is unknown"),
+    (["--pressure", "12", "--load", "2e4"], "--pressure = 12.0 bar is outside"),
+    (["--pressure", "2", "--load", "-5"], "load = -5.0 N is outside"),
+    (["--pressure", "2", "--load", "2e4", "--slip", "3"], "slip = 3.0 is outside"),
+    (["--pressure", "2", "--load", "5e6"], "load = 5000000.0 N"),
+    (["--load", "2e4"], "--pressure"),
+    (["--soil-file", "/nonexistent.toml", "--pressure", "2", "--load", "2e4"], "does not exist"),
+])
+def test_bad_input_is_one_line_and_exit_2(args, message):
+    code, out, err = run_cli("steady", *args)
+    assert code == 2
+    assert out == ""
+    assert message in err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_deflection_warning(capsys):
+    assert cli.main(["steady", "--pressure", "1.0", "--load", "40000"]) == 0
+    assert "warning: tire deflection" in capsys.readouterr().err
+
+
+def test_soil_file_is_used(tmp_path, capsys):
+    f = tmp_path / "s.toml"
+    f.write_text("[soil.mine]\nk = 1.2e6\nn = 0.6\nc = 2e4\nphi_deg = 18\nK = 0.02\n")
+    assert cli.main(["steady", "--soil-file", str(f), "--soil", "mine", "--pressure", "2.5",
+                     "--load", "2e4", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["soil"] == "mine"

@@ -1,0 +1,273 @@
+"""The truck: specification, driveline, rigid ground and the Exudyn model.
+
+Model runs use :class:`terrain.rigid.RigidGround` and last at most a few seconds
+of model time (h = 5 ms, the recommended step).
+"""
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from terrain.interface import ContactState, WheelContact
+from terrain.rigid import RigidGround
+from vehicle.binding import SimulationDiverged, slip_speed_derivative
+from vehicle.driveline import Driveline, governor_torque
+from vehicle.model import (Integration, Replay, TowRope, TruckModel, static_wheel_heights,
+                           wheel_setups)
+from vehicle.spec import GRAVITY, MAN_451, MAN_451_TOML, TruckSpec
+
+G = GRAVITY
+
+
+# --------------------------------------------------------------------- helpers
+def rigid_truck(spec=MAN_451, inflation=7.5e5, ground=RigidGround(), wrap=None, **kwargs):
+    """A TruckModel on rigid ground, springs and tires at static equilibrium."""
+    setups = wheel_setups(spec, inflation)
+    contact = ground.bind(setups)
+    if wrap is not None:
+        contact = wrap(contact)
+    z = static_wheel_heights(spec, lambda i, f: ground.static_penetration(setups[i], f))
+    kwargs.setdefault("tow", None)
+    return TruckModel(spec, contact, z, **kwargs)
+
+
+def engine_off(spec=MAN_451):
+    """The truck with a negligible engine torque (standing still)."""
+    return dataclasses.replace(spec, driveline=dataclasses.replace(spec.driveline,
+                                                                  max_torque=1e-9))
+
+
+# ------------------------------------------------------------------------ spec
+def test_man_451_static_split_is_the_specified_one():
+    front, rear = MAN_451.static_axle_loads(G)
+    assert MAN_451.total_mass == pytest.approx(11400.0)
+    assert front / G == pytest.approx(6000.0, rel=1e-12)
+    assert rear / G == pytest.approx(5400.0, rel=1e-12)
+    assert MAN_451.static_wheel_loads(G)[0] == pytest.approx(29430.0)
+
+
+def test_rope_pull_unloads_the_front_axle():
+    # free-body diagram: backward pull F at h_hitch -> front - F h / l, rear + F h / l
+    f0, r0 = MAN_451.static_axle_loads()
+    f1, r1 = MAN_451.axle_loads_under_pull(20e3)
+    transfer = 20e3 * 0.9 / 4.5
+    assert f1 == pytest.approx(f0 - transfer)
+    assert r1 == pytest.approx(r0 + transfer)
+    assert f1 + r1 == pytest.approx(f0 + r0)
+
+
+def test_spec_toml_round_trip(tmp_path):
+    path = tmp_path / "truck.toml"
+    MAN_451.to_toml(path)
+    again = TruckSpec.from_toml(path)
+    assert again == MAN_451
+    assert again.sources == MAN_451.sources
+
+
+def test_shipped_toml_equals_the_defaults():
+    spec = TruckSpec.from_toml(MAN_451_TOML)
+    assert spec == MAN_451
+    assert spec.sources == MAN_451.sources
+    assert all(text for text in MAN_451.sources.values())
+
+
+@pytest.mark.parametrize("edit, words", [
+    (lambda t: t.replace("sprung_mass = 9380.0\n", ""), ["chassis.sprung_mass", "missing"]),
+    (lambda t: t.replace("sprung_mass = 9380.0", "sprung_mass = -5.0"),
+     ["chassis.sprung_mass", "-5.0", "range"]),
+    (lambda t: t.replace("track = 2.07", "track = 0.5", 1), ["front_axle.spring_spacing", "1.0",
+                                                           "0.5"]),
+    (lambda t: t.replace("efficiency = 0.85", "efficiency = 1.5"), ["driveline.efficiency",
+                                                                   "1.5"]),
+    (lambda t: t.replace('tire = "14.00 R 20"', 'tire = "9.00 R 16"'), ["wheels.tire",
+                                                                       "9.00 R 16"]),
+    (lambda t: t.replace("hitch_height = 0.9", 'hitch_height = "high"'), ["hitch_height",
+                                                                         "not a number"]),
+    (lambda t: t.replace("droop = 0.08", "droop = 0.08\ndroopy = 1.0"), ["driveline.droopy",
+                                                                        "unknown"]),
+])
+def test_bad_toml_names_the_key(tmp_path, edit, words):
+    path = tmp_path / "bad.toml"
+    path.write_text(edit(MAN_451.to_toml()))
+    with pytest.raises(ValueError) as err:
+        TruckSpec.from_toml(path)
+    for word in words:
+        assert word in str(err.value)
+
+
+# ------------------------------------------------------------------- driveline
+def test_governor_characteristic():
+    d = MAN_451.driveline
+    assert governor_torque(0.9 * d.governed_speed, 1000.0, d.governed_speed, d.droop)[0] == 1000.0
+    mid = d.governed_speed * (1 + 0.5 * d.droop)
+    assert governor_torque(mid, 1000.0, d.governed_speed, d.droop)[0] == pytest.approx(500.0)
+    assert governor_torque(2 * d.governed_speed, 1000.0, d.governed_speed, d.droop) == (0.0, 0.0)
+    dl = Driveline(d)
+    w = mid / d.gear_ratio
+    m, dm = dl.axle_torque(w)
+    assert m == pytest.approx(d.gear_ratio * d.efficiency * 500.0)
+    eps = 1e-6
+    assert dm == pytest.approx((dl.axle_torque(w + eps)[0] - dl.axle_torque(w - eps)[0])
+                               / (2 * eps), rel=1e-6)
+
+
+@pytest.mark.parametrize("w, b", [(0.0, 0.0), (1.0, 50.0), (2.0, 100.0), (2.05, -20.0),
+                                  (3.0, 0.0)])
+def test_implicit_governor_step_solves_its_equation(w, b):
+    dl = Driveline(MAN_451.driveline)
+    a, h = 70.0 + 0.005 * 1e5, 0.005
+    dw, m = dl.implicit_step(w, a, b, h)
+    assert a * dw == pytest.approx(h * m - b, abs=1e-9)
+    assert m == pytest.approx(dl.axle_torque(w + dw)[0], abs=1e-6)
+
+
+# ---------------------------------------------------------------- rigid ground
+def test_rigid_ground_forces_and_derivatives():
+    setups = wheel_setups(MAN_451, 7.5e5)
+    ground = RigidGround()
+    c = ground.bind(setups)
+    assert isinstance(c, WheelContact)
+    f0 = ground.static_penetration(setups[0], 29430.0)
+    z = [0.62 - f0] * 4
+    w = [2.0, 2.0, 1.8, 1.8]
+    v = [1.0, 1.0, 1.0, 1.0]
+    st = c.evaluate([0.0] * 4, z, [0.0] * 4, v, w)
+    assert isinstance(st, ContactState)
+    assert st.normal[0] == pytest.approx(29430.0)
+    re = 0.62 - f0
+    s = 1 - v[0] / (w[0] * re)
+    assert st.slip[0] == pytest.approx(s)
+    assert st.circumferential[0] == pytest.approx(0.8 * 29430 * (1 - math.exp(-s / 0.05)))
+    assert st.rolling_resistance[0] == pytest.approx(0.15 * 29430 * f0 / 1.24)
+    eps = 1e-7
+    for i in range(4):
+        wp, wm = list(w), list(w)
+        wp[i] += eps
+        wm[i] -= eps
+        du = (c.evaluate([0.0] * 4, z, [0.0] * 4, v, wp).circumferential[i]
+              - c.evaluate([0.0] * 4, z, [0.0] * 4, v, wm).circumferential[i]) / (2 * eps)
+        assert st.spin_stiffness[i] == pytest.approx(du, rel=1e-5)
+
+
+@pytest.mark.parametrize("w, v", [(2.0, 1.0), (1.0, 2.0), (-1.0, 0.5), (0.01, 0.02),
+                                  (0.5, -1.0)])
+@pytest.mark.parametrize("veps", [0.05, None])
+def test_slip_speed_derivative(w, v, veps):
+    r = 0.55
+
+    def slip(vv):
+        return (w * r - vv) / max(abs(w * r), abs(vv), 0.05)
+
+    eps = 1e-7
+    fd = (slip(v + eps) - slip(v - eps)) / (2 * eps)
+    assert slip_speed_derivative(w, r, v, slip(v), veps) == pytest.approx(fd, rel=1e-5)
+
+
+# ----------------------------------------------------------------------- model
+def test_static_equilibrium_on_rigid_ground():
+    model = rigid_truck(engine_off(), integration=Integration(step=5e-3, log_every=1))
+    log = model.run(1.0)
+    loads = log.normal[-20:].mean(axis=0)          # last 0.1 s
+    weight = MAN_451.total_mass * G
+    assert loads.sum() == pytest.approx(weight, rel=5e-3)
+    assert (loads[0] + loads[1]) / loads.sum() == pytest.approx(6000 / 11400, rel=1e-2)
+    assert loads[0] == pytest.approx(loads[1], rel=1e-3)
+    # it starts in equilibrium: nothing moves
+    assert np.abs(log.normal - log.normal[0]).max() < 1e-3 * weight
+    assert abs(log.distance[-1]) < 1e-3
+
+
+def test_locked_differential_and_free_rear_wheels():
+    # FL at 7.5 bar, FR at 1.5 bar: different rolling radii, locked diff
+    model = rigid_truck(inflation=[7.5e5, 1.5e5, 7.5e5, 7.5e5],
+                        integration=Integration(step=5e-3, log_every=1))
+    log = model.run(4.0)
+    drive = log.time > 1.0
+    w = log.omega[drive]
+    assert np.all(np.abs(w[:, 0] - w[:, 1]) <= 1e-3 * np.abs(w[:, 0]))
+    assert abs(log.effective_radius[-1, 0] - log.effective_radius[-1, 1]) > 0.02
+    assert log.slip[-1, 0] != pytest.approx(log.slip[-1, 1], abs=1e-3)
+    # rear wheels roll free: no drive torque, so (nearly) no slip and no U
+    steady = log.time > 3.0
+    assert np.abs(log.slip[steady, 2:]).max() < 1e-3
+    assert np.abs(log.circumferential[steady, 2:]).max() < 0.05 * np.abs(
+        log.U_front[steady]).max() + 50.0
+    # on the road the governor runs near no-load speed
+    assert log.axle_speed[-1] == pytest.approx(model.driveline.no_load_axle_speed, rel=0.02)
+
+
+def test_forced_divergence_names_time_and_wheel():
+    class NanAfter:
+        """RigidContact that returns a NaN normal force for FR after 20 steps."""
+
+        def __init__(self, inner):
+            self.inner, self.names, self.steps = inner, inner.names, 0
+            self.slip_velocity = inner.slip_velocity
+
+        def evaluate(self, *args):
+            st = self.inner.evaluate(*args)
+            if self.steps >= 20:                 # the state at t = 20 h = 0.1 s
+                st.normal[1] = float("nan")
+            return st
+
+        def commit(self, x, state):
+            self.steps += 1
+
+    model = rigid_truck(wrap=NanAfter, integration=Integration(step=5e-3))
+    with pytest.raises(SimulationDiverged) as err:
+        model.run(1.0)
+    text = str(err.value)
+    assert "t = 0.100 s" in text and "wheel FR" in text
+
+
+def test_sinking_wheel_is_reported():
+    class Hole:
+        """RigidContact with no support under RR."""
+
+        def __init__(self, inner):
+            self.inner, self.names = inner, inner.names
+            self.max_penetration = inner.max_penetration
+
+        def evaluate(self, *args):
+            st = self.inner.evaluate(*args)
+            st.normal[3] = 0.0
+            return st
+
+        def commit(self, x, state):
+            pass
+
+    model = rigid_truck(wrap=Hole, integration=Integration(step=5e-3))
+    with pytest.raises(SimulationDiverged) as err:
+        model.run(3.0)
+    assert "wheel RR sank" in str(err.value) and "diverged at t = " in str(err.value)
+
+
+def test_replay_reports_the_torque_needed():
+    # constant speed 1 m/s, front wheels 20 % faster: the torque needed is
+    # r_e (U_FL + U_FR); the pull is U - R (steady state)
+    ground = RigidGround()
+    setups = wheel_setups(MAN_451, 7.5e5)
+    r_e = 0.62 - ground.static_penetration(setups[0], 29430.0)
+    t = np.array([0.0, 10.0])
+    replay = Replay(time=t, speed=np.array([1.0, 1.0]),
+                    front_spin=np.array([1.0, 1.0]) * 1.25 / r_e)
+    model = rigid_truck(replay=replay, integration=Integration(step=5e-3, log_every=1))
+    log = model.run(2.0)
+    k = -1
+    assert log.speed[k] == pytest.approx(1.0, abs=2e-3)
+    assert log.axle_speed[k] == pytest.approx(1.25 / r_e, rel=1e-3)
+    needed = (log.effective_radius[k, :2] * log.circumferential[k, :2]).sum()
+    assert log.drive_torque[k] == pytest.approx(needed, rel=1e-2)
+    assert log.rope_force[k] == pytest.approx(log.circumferential[k].sum() - log.R_total[k],
+                                              rel=2e-2)
+
+
+def test_tow_rope_pulls_only_when_stretched():
+    model = rigid_truck(tow=TowRope(slack=0.3), integration=Integration(step=5e-3,
+                                                                        log_every=1))
+    log = model.run(1.0)
+    slack = log.distance < 0.2                     # rope still slack
+    assert slack.any() and np.all(log.rope_force[slack] == 0.0)
+    assert log.rope_force.max() > 1e3
+    assert np.all(log.rope_force >= 0.0)

@@ -1,0 +1,6 @@
+"""The truck: tires, specification, driveline, and its Exudyn model."""
+from vehicle.binding import SimulationDiverged
+from vehicle.spec import MAN_451, TruckSpec
+from vehicle.tire import TIRES, Tire
+
+__all__ = ["Tire", "TIRES", "TruckSpec", "MAN_451", "SimulationDiverged"]

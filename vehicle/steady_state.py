@@ -1,0 +1,118 @@
+"""The whole truck in steady state, in the towrope test's configuration.
+
+Front axle driven at slip s (locked differential: both front wheels at the same
+slip), rear wheels rolling free (zero torque, so U = 0 and s = 0) in the front
+wheels' ruts (multi-pass, as in the time domain), and the rope's pull T at the
+hitch height h moving load from the front to the rear axle
+(``TruckSpec.axle_loads_under_pull``):
+
+    T = 2 U_f(s, F_zf(T)) - 2 R_f(F_zf(T)) - 2 R_r(F_zr(T), rut_f)
+
+At full slip (s = 1) the truck stands: its rear wheels do not roll and so
+compact nothing (R_r = 0; the time-domain soil fades R out for a wheel that
+does not roll, terrain.soft_soil), while the spinning front wheels keep their
+R (the paper's T = U - R at full slip).  T(s) therefore steps up by 2 R_r at
+s = 1: the rope force rises once more when the truck comes to a standstill.
+
+T is solved by fixed-point iteration (a contraction: dT/dF_z ~ tan(phi)
+and h/l ~ 0.2).  U, R and T of the vehicle are the sums over its wheels;
+the experiment's R is U - T, which is the same number here.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+import terrain
+from vehicle.spec import TruckSpec
+
+#: Fixed-point iterations for the rope pull; each one shrinks the error by
+#: about (h/l) tan(phi) * 2 < 0.2, so 60 reach machine precision.
+_ITERATIONS = 60
+
+
+@dataclass(frozen=True)
+class VehicleSteadyState:
+    """Steady state of the truck (arrays broadcast over slip and inflation).
+
+    Attributes (SI)
+    ----------
+    slip : front-wheel slip [-]
+    inflation : inflation pressure of all tires [Pa]
+    traction : T, the rope pull [N]
+    circumferential_force : U = 2 U_front [N]
+    rolling_resistance : R = 2 R_front + 2 R_rear [N] (R_rear = 0 at s = 1, truck standing)
+    front, rear : terrain.WheelResult of one front and one rear wheel
+    front_axle_load, rear_axle_load : axle loads under the pull [N]
+    """
+
+    slip: np.ndarray
+    inflation: np.ndarray
+    traction: np.ndarray
+    circumferential_force: np.ndarray
+    rolling_resistance: np.ndarray
+    front: terrain.WheelResult
+    rear: terrain.WheelResult
+    front_axle_load: np.ndarray
+    rear_axle_load: np.ndarray
+
+    @property
+    def rut_depth_front(self):
+        """Rut depth after the front wheels [m]."""
+        return self.front.rut_depth
+
+    @property
+    def rut_depth_rear(self):
+        """Rut depth after the rear wheels [m]."""
+        return self.rear.rut_depth
+
+
+def solve_vehicle(spec: TruckSpec, soil: terrain.Soil, inflation, slip=1.0,
+                  closure: str = "stiffness", g: float = 9.81) -> VehicleSteadyState:
+    """Vehicle steady state of the towrope test (see the module docstring).
+
+    Parameters
+    ----------
+    spec : TruckSpec
+        The truck.
+    soil : terrain.Soil
+        The soil.
+    inflation : array_like
+        Inflation pressure of all four tires [Pa].
+    slip : array_like
+        Front-wheel slip [-] in [0, 1].
+    closure : str
+        Tire closure, see :func:`terrain.solve_wheel`.
+    g : float
+        Gravitational acceleration [m/s^2].
+    """
+    tire = spec.tire
+    slip = np.asarray(terrain.validation.check_range("slip", slip, 0.0, 1.0), dtype=float)
+    inflation = np.asarray(tire.check_inflation(inflation), dtype=float)
+    slip, inflation = np.broadcast_arrays(slip, inflation)
+    pull = np.zeros(slip.shape)
+    rolling = np.where(slip >= 1.0, 0.0, 1.0)   # rear wheels roll unless the truck stands
+    for _ in range(_ITERATIONS):
+        front_load, rear_load = spec.axle_loads_under_pull(pull, g)
+        _check_loads(front_load, pull)
+        front = terrain.solve_wheel(soil, tire, 0.5 * front_load, inflation, slip, closure)
+        rear = terrain.solve_wheel(soil, tire, 0.5 * rear_load, inflation, 0.0, closure,
+                                   rut_depth=front.rut_depth)
+        new = 2.0 * front.drawbar_pull - 2.0 * rolling * rear.rolling_resistance
+        converged = np.all(np.abs(new - pull) <= 1e-12 * np.maximum(np.abs(new), 1.0))
+        pull = new
+        if converged:
+            break
+    front_load, rear_load = spec.axle_loads_under_pull(pull, g)
+    return VehicleSteadyState(
+        slip=slip, inflation=inflation, traction=pull,
+        circumferential_force=2.0 * front.circumferential_force,
+        rolling_resistance=2.0 * (front.rolling_resistance + rolling * rear.rolling_resistance),
+        front=front, rear=rear, front_axle_load=front_load, rear_axle_load=rear_load)
+
+
+def _check_loads(front_load, pull) -> None:
+    if np.any(np.asarray(front_load) <= 0):
+        raise ValueError(f"rope pull {float(np.max(pull)):.4g} N lifts the front axle "
+                         f"(front axle load <= 0): the truck would rear up")
