@@ -37,6 +37,14 @@ def resolve_soils(names, soil_file) -> dict:
     return out
 
 
+def add_model_option(p: argparse.ArgumentParser) -> None:
+    """``--model paper|extended`` (terrain.models.MODELS)."""
+    from terrain.models import MODELS
+    p.add_argument("--model", default="paper", choices=list(MODELS),
+                   help="wheel-soil model: the paper's (default) or 'extended' with "
+                        "bulldozing, side-wall friction and slip-sinkage")
+
+
 def check_pressure_bar(pressure_bar: float, tire, flag: str = "--pressure") -> float:
     """Inflation pressure [Pa] from bar, checked against the tire's range (in bar)."""
     lo, hi = tire.min_inflation / BAR, tire.max_inflation / BAR
@@ -70,6 +78,7 @@ def _steady_parser(sub) -> None:
                         "wheels spinning at standstill)")
     p.add_argument("--closure", default="stiffness", choices=terrain.CLOSURES,
                    help="tire closure (MODEL.md step 5; default stiffness)")
+    add_model_option(p)
     p.add_argument("--tire", help="tire designation from vehicle.TIRES (default: the "
                                   "truck's tire, 14.00 R 20 on the MAN 451)")
     p.add_argument("--truck-file", help="truck TOML for the table's wheel loads "
@@ -94,9 +103,10 @@ def run_steady(args) -> int:
         for p in pressures:
             check_pressure_bar(p, tire)
         rows = steady.paper_table(soils, tire, wheel_loads, args.slip, args.closure,
-                                  pressures_bar=pressures)
+                                  pressures_bar=pressures, model=args.model)
         if args.json:
-            print(json.dumps({"slip": args.slip, "closure": args.closure, "rows": rows}))
+            print(json.dumps({"slip": args.slip, "closure": args.closure, "model": args.model,
+                              "rows": rows}))
         else:
             print(steady.format_paper_table(rows, args.slip, args.closure))
             _warn_deflection(rows)
@@ -106,9 +116,11 @@ def run_steady(args) -> int:
     soil_name = args.soil or "loam"
     soil = resolve_soils([soil_name], args.soil_file)[soil_name]
     result = terrain.solve_wheel(soil, tire, args.load, check_pressure_bar(args.pressure, tire),
-                                 args.slip, closure=args.closure)
+                                 args.slip, closure=args.closure, model=args.model)
     if args.json:
-        print(json.dumps(steady.wheel_summary(result, soil_name, args.closure)))
+        summary = steady.wheel_summary(result, soil_name, args.closure)
+        summary["model"] = args.model
+        print(json.dumps(summary))
     else:
         print(steady.format_wheel(result, soil_name, args.closure))
     _warn_deflection([result.to_dict()], tire)

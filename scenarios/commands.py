@@ -1,9 +1,14 @@
-"""Sub-commands that live in their own modules: each entry registers a parser."""
+"""Sub-commands that live in their own modules: each entry registers a parser
+(imported on use, so that ``softsoil steady`` does not load Exudyn)."""
+import importlib
 
 
-def _tow_test(sub):
-    from scenarios import tow_test
-    tow_test.add_parser(sub)
+def _registrar(module: str):
+    def register(sub):
+        importlib.import_module(f"scenarios.{module}").add_parser(sub)
+    register.module = module
+    return register
 
 
-REGISTRY = [_tow_test]
+#: modules with an ``add_parser(subparsers)`` function, one sub-command each
+REGISTRY = [_registrar(m) for m in ("tow_test", "study", "monte_carlo", "fit_soil")]

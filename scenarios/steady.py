@@ -51,13 +51,14 @@ def format_wheel(result: WheelResult, soil_name: str, closure: str) -> str:
 
 
 def paper_table(soils, tire, wheel_loads: dict, slip: float, closure: str,
-                pressures_bar=PAPER_PRESSURES_BAR) -> list[dict]:
+                pressures_bar=PAPER_PRESSURES_BAR, model="paper") -> list[dict]:
     """Rows (dicts, SI) for every soil x wheel x pressure, with each PERCENT_OF
     quantity also as ``<name>_pct`` = change in % against the first pressure."""
     rows = []
     for soil_name, soil in soils.items():
         for wheel, load in wheel_loads.items():
-            results = [terrain.solve_wheel(soil, tire, load, p * BAR, slip, closure=closure)
+            results = [terrain.solve_wheel(soil, tire, load, p * BAR, slip, closure=closure,
+                                           model=model)
                        for p in pressures_bar]
             ref = results[0]
             for p, r in zip(pressures_bar, results):

@@ -1,11 +1,13 @@
 """The towrope braking test (the paper's field test) in the time domain.
 
 The MAN 451 (front axle driven, locked differential, rear drive shaft cut)
-drives off on soft soil at fixed throttle, reaches its test speed, and after a
-short distance the brake truck behind it on the towrope brakes with a rising
-force until the test truck stands still with spinning front wheels; the run
-ends shortly after.  As in the experiment, the rope force at the end is the
-traction T, U comes from the drive torque, and R = U - T.
+drives off on soft soil (throttle opened over a few seconds), reaches its
+governed test speed and drives on with the brake truck following on a slack
+towrope; after a set distance, when its rear wheels have run a good way in the
+front wheels' ruts, the brake truck brakes with a rising force until the test
+truck stands still with spinning front wheels; the run ends shortly after.
+As in the experiment, the rope force at the end is the traction T, U comes
+from the drive torque, and R = U - T.
 
 Run as ``softsoil tow-test --soil loam --pressure 7.5 --out DIR`` or
 ``python -m scenarios.tow_test ...``.
@@ -24,8 +26,8 @@ import terrain
 from scenarios import output, plots
 from scenarios.progress import ProgressBar
 from vehicle.binding import SimulationDiverged
-from vehicle.model import (WHEEL_NAMES, BrakeTruck, Integration, TowRope, TruckModel,
-                           static_wheel_heights, wheel_setups)
+from vehicle.model import (WHEEL_NAMES, BrakeTruck, Integration, Standstill, TowRope,
+                           TruckModel, static_wheel_heights, wheel_setups)
 from vehicle.spec import MAN_451, TruckSpec
 from vehicle.steady_state import solve_vehicle
 
@@ -38,7 +40,7 @@ LOG_COLUMNS = (
     *(f"sinkage_{w}" for w in WHEEL_NAMES), "rut_depth_front", "rut_depth_rear",
     *(f"load_{w}" for w in WHEEL_NAMES), *(f"slip_{w}" for w in WHEEL_NAMES),
     *(f"deflection_{w}" for w in WHEEL_NAMES), *(f"effective_radius_{w}" for w in WHEEL_NAMES),
-    "brake_force", "brake_speed", "pitch",
+    "brake_force", "brake_speed", "pitch", "throttle",
 )
 
 
@@ -53,17 +55,23 @@ class TowTestSettings:
         Inflation pressure of all four tires [Pa].
     truck : TruckSpec
     brake : BrakeTruck
-        Brake truck: start time [s] and rise rate [N/s] of its braking force.
+        Brake truck: brake start (travel ``start_distance`` [m] of the test
+        truck, or ``start_time`` [s]) and rise rate [N/s] of its braking force.
     rope : TowRope
     integration : Integration
         Time step [s] and logging.
+    drive_off_time : float
+        Time [s] over which the throttle (governor set speed) opens from 0 to
+        full at the start.
     hold_time : float
-        How long [s] the run goes on after the estimated standstill.
-    end_time : float or None
-        Model time [s]; None = brake start + (1.3 x the steady-state traction
-        at full slip) / brake rate + hold_time.
+        How long [s] the run goes on after the truck stands still with spinning
+        front wheels.
+    max_time : float
+        Largest model time [s]; the run normally ends earlier (standstill +
+        ``hold_time``); reaching it gives ``stopped: false`` in the summary.
     standstill_speed : float
-        Speed [m/s] below which the truck counts as standing.
+        Speed [m/s] below which the truck counts as standing (with front slip
+        above 0.9).
     """
 
     soil: terrain.Soil
@@ -72,19 +80,27 @@ class TowTestSettings:
     brake: BrakeTruck = BrakeTruck()
     rope: TowRope = TowRope()
     integration: Integration = Integration()
+    drive_off_time: float = 3.0
     hold_time: float = 2.0
-    end_time: float | None = None
+    max_time: float = 120.0
     standstill_speed: float = 0.05
     soil_name: str = field(default="", compare=False)
 
     def __post_init__(self):
+        check = terrain.validation.check_range
         self.truck.tire.check_inflation(self.inflation)
-        terrain.validation.check_range("hold_time", self.hold_time, 0.0, 100.0, "s")
-        terrain.validation.check_range("standstill_speed", self.standstill_speed, 0.0, 1.0,
-                                       "m/s", low_open=True)
-        if self.end_time is not None:
-            terrain.validation.check_range("end_time", self.end_time, 0.0, 1e4, "s",
-                                           low_open=True)
+        check("max_time", self.max_time, 0.0, 1e4, "s", low_open=True)
+        check("drive_off_time", self.drive_off_time, 0.0, self.max_time, "s")
+        check("hold_time", self.hold_time, 0.0, 100.0, "s")
+        check("standstill_speed", self.standstill_speed, 0.0, 1.0, "m/s", low_open=True)
+        if self.brake.start_distance is None and self.brake.start_time is None:
+            raise ValueError("the brake truck needs a brake start: BrakeTruck.start_distance "
+                             "or BrakeTruck.start_time (both are None)")
+
+    @property
+    def standstill(self) -> Standstill:
+        """The end-of-test rule for the model."""
+        return Standstill(speed=self.standstill_speed, hold_time=self.hold_time)
 
 
 @dataclass
@@ -106,14 +122,6 @@ def steady_reference(settings: TowTestSettings):
     return solve_vehicle(settings.truck, settings.soil, settings.inflation, slip)
 
 
-def planned_end_time(settings: TowTestSettings, full_slip_traction: float) -> float:
-    """Model time [s] that covers drive-off, the braking ramp to standstill and the hold."""
-    if settings.end_time is not None:
-        return settings.end_time
-    ramp = 1.3 * max(full_slip_traction, 1.0) / max(settings.brake.force_rate, 1e-9)
-    return settings.brake.start_time + ramp + settings.hold_time
-
-
 def log_columns(log) -> dict:
     """The SimulationLog as the named columns of log.csv (SI)."""
     cols = {"time": log.time, "distance": log.distance, "speed": log.speed}
@@ -131,13 +139,14 @@ def log_columns(log) -> dict:
         for i, w in enumerate(WHEEL_NAMES):
             cols[f"{name}_{w}"] = arr[:, i]
     cols.update({"brake_force": log.brake_force, "brake_speed": log.brake_speed,
-                 "pitch": log.pitch})
+                 "pitch": log.pitch, "throttle": log.throttle})
     return {k: np.asarray(cols[k], dtype=float) for k in LOG_COLUMNS}
 
 
 def rut_section(contact, x_from: float, x_to: float) -> dict:
     """Mean rut depth [m] after the front and after the rear wheels over the track
-    section [x_from, x_to] [m] of the wheels' x, both tracks averaged."""
+    section [x_from, x_to] [m] of the wheels' x, both tracks averaged (None for
+    an empty section)."""
     out = {}
     for label, wheels in (("front", (0, 1)), ("rear", (2, 3))):
         depths = []
@@ -145,30 +154,87 @@ def rut_section(contact, x_from: float, x_to: float) -> dict:
             x, d = contact.rut_profile(i)
             sel = (x >= x_from) & (x <= x_to)
             depths.append(d[sel])
-        out[label] = float(np.mean(np.concatenate(depths))) if x_to > x_from else math.nan
+        depths = np.concatenate(depths)
+        out[label] = float(np.mean(depths)) if x_to > x_from and depths.size else None
     return out
 
 
-def end_window(log: dict, seconds: float = 0.5) -> np.ndarray:
-    """Mask of the last ``seconds`` [s] of the log."""
-    return log["time"] >= log["time"][-1] - seconds
+#: Length [s] of the window at the end of the run that the summary averages.
+END_WINDOW = 1.0
+
+
+def end_window(log: dict, seconds: float = END_WINDOW) -> np.ndarray:
+    """Mask of the last ``seconds`` [s] of the log (at least the last record)."""
+    mask = log["time"] >= log["time"][-1] - seconds
+    mask[-1] = True
+    return mask
+
+
+def _finite_or_none(value):
+    return float(value) if value is not None and math.isfinite(value) else None
+
+
+def procedure_events(log: dict, events: dict | None = None) -> dict:
+    """Brake start time [s] and distance [m], standstill time [s] and whether the
+    run ended at the standstill, from the model's log (``events``, the
+    SimulationLog attributes) or, without it, from the columns (brake force
+    above 0; a standstill is then not known to have ended the run)."""
+    if events is not None:
+        return {k: events[k] for k in ("brake_start_time", "brake_start_distance",
+                                       "standstill_time", "stopped")}
+    braking = np.flatnonzero(log["brake_force"] > 0.0)
+    t_b = float(log["time"][braking[0]]) if braking.size else math.nan
+    d_b = float(log["distance"][braking[0]]) if braking.size else math.nan
+    return {"brake_start_time": t_b, "brake_start_distance": d_b, "standstill_time": math.nan,
+            "stopped": False}
+
+
+def drive_off_end(log: dict, drive_off_time: float, brake_start_time: float) -> int:
+    """Index of the first record after the drive-off: throttle fully open
+    (t >= ``drive_off_time``) and speed at 90 % of the test speed, the mean
+    speed over the last second before the brake start (or of the run)."""
+    t, v = log["time"], log["speed"]
+    t_ref = brake_start_time if math.isfinite(brake_start_time) else t[-1]
+    window = (t >= t_ref - 1.0) & (t <= t_ref)
+    v_test = float(np.mean(v[window])) if window.any() else float(v[-1])
+    ok = np.flatnonzero((t >= drive_off_time) & (v >= 0.9 * v_test) & (t <= t_ref))
+    if ok.size:
+        return int(ok[0])
+    return int(np.flatnonzero(t <= t_ref)[-1])
 
 
 def summarise(settings: TowTestSettings, log: dict, contact, steady, model_time: float,
-              wall_time: float) -> dict:
-    """summary.json: the experiment's quantities at the end of the run (SI)."""
-    end = end_window(log)
+              wall_time: float, events: dict | None = None) -> dict:
+    """summary.json: the experiment's quantities at the end of the run (SI).
+
+    ``events``: brake start, standstill and stop flag of the run (the
+    SimulationLog attributes, see :func:`procedure_events`).  Undefined values
+    (e.g. no standstill reached) are None.  The ruts are the mean depths over
+    the track section both axles crossed after the drive-off: from the front
+    wheels' position at the end of the drive-off (:func:`drive_off_end`) to
+    the rear wheels' final position.
+    """
+    ev = procedure_events(log, events)
+    t_b = float(ev["brake_start_time"])
+    stopped = bool(ev["stopped"])
+    # the end values: mean over the last second (at most the hold); the truck
+    # rocks on the rope after the standstill (period 2 pi sqrt(m / k_rope) ~ 1.5 s,
+    # damped within a few seconds), and a second spans most of that swing
+    window = min(END_WINDOW, settings.hold_time) if stopped else END_WINDOW
+    end = end_window(log, window)
     T = float(np.mean(log["rope_force"][end]))
     U = float(np.mean(log["circumferential_force_front"][end]))
     speed = float(np.mean(np.abs(log["speed"][end])))
     slip = float(np.mean(log["slip_front"][end]))
-    stopped = bool(speed < settings.standstill_speed and slip > 0.9)
-    # ruts over the track both axles crossed after the drive-off (the first metre)
-    x_rear_end = float(log["distance"][-1]) - settings.truck.wheelbase
-    ruts = rut_section(contact, -settings.truck.wheelbase + 1.0, x_rear_end)
+    # ruts: the section both axles crossed after the drive-off (truck starts with
+    # its front axle at x = 0, build_model)
+    i_off = drive_off_end(log, settings.drive_off_time, t_b)
+    x_from = float(log["distance"][i_off])
+    x_to = float(log["distance"][-1]) - settings.truck.wheelbase
+    ruts = rut_section(contact, x_from, x_to)
     T_ss = float(steady.traction[-1])
-    moving = np.flatnonzero(np.abs(log["speed"]) >= settings.standstill_speed)
-    t_stop = float(log["time"][moving[-1]]) if moving.size else 0.0
+    before = log["time"] < t_b if math.isfinite(t_b) else np.ones(log["time"].size, bool)
+    test = (log["time"] >= log["time"][i_off]) & before
     return {
         "soil": settings.soil_name or settings.soil.name,
         "inflation_bar": settings.inflation / BAR,
@@ -181,51 +247,68 @@ def summarise(settings: TowTestSettings, log: dict, contact, steady, model_time:
         "drive_torque_Nm": float(np.mean(log["drive_torque"][end])),
         "rut_depth_front_m": ruts["front"],
         "rut_depth_rear_m": ruts["rear"],
+        "rut_section_m": [x_from, x_to],
         "stopped": stopped,
-        "standstill_time_s": t_stop,
+        "standstill_time_s": _finite_or_none(ev["standstill_time"]),
+        "brake_start_time_s": _finite_or_none(t_b),
+        "brake_start_distance_m": _finite_or_none(ev["brake_start_distance"]),
+        "drive_off_end_time_s": float(log["time"][i_off]),
+        "test_speed_m_s": float(np.mean(log["speed"][test])) if test.any() else None,
+        "test_slip_front": float(np.mean(log["slip_front"][test])) if test.any() else None,
+        "max_rope_force_before_braking_N": float(np.max(log["rope_force"][before]))
+        if before.any() else 0.0,
         "final_speed_m_s": speed,
         "final_slip_front": slip,
         "steady_state_traction_full_slip_N": T_ss,
-        "traction_vs_steady_state": T / T_ss if T_ss else math.nan,
+        "traction_vs_steady_state": T / T_ss if T_ss else None,
         "max_rope_force_N": float(np.max(log["rope_force"])),
         "time_step_s": settings.integration.step,
+        "max_time_s": settings.max_time,
         "model_time_s": model_time,
         "wall_time_s": wall_time,
-        "real_time_factor": model_time / wall_time if wall_time > 0 else math.nan,
+        "real_time_factor": model_time / wall_time if wall_time > 0 else None,
     }
 
 
 def build_model(settings: TowTestSettings, replay=None):
-    """The TruckModel on soft soil for these settings, at its static equilibrium."""
+    """The TruckModel on soft soil for these settings, at its static equilibrium
+    (front axle at x = 0; the recorded track is long enough for ``max_time`` at
+    the governed no-load speed)."""
     setups = wheel_setups(settings.truck, settings.inflation)
+    d = settings.truck.driveline
+    v_max = (d.governed_speed * (1.0 + d.droop) / d.gear_ratio) * 0.5 * settings.truck.tire.diameter
     ground = terrain.SoftSoil(settings.soil, x_min=-settings.truck.wheelbase - 10.0,
-                              x_max=400.0)
+                              x_max=max(400.0, 1.2 * v_max * settings.max_time + 10.0))
     contact = ground.bind(setups)
     heights = static_wheel_heights(settings.truck,
                                    lambda i, F: ground.static_penetration(setups[i], F))
     model = TruckModel(settings.truck, contact, heights, tow=settings.rope,
-                       brake=settings.brake, replay=replay, integration=settings.integration)
+                       brake=settings.brake, replay=replay,
+                       drive_off_time=settings.drive_off_time,
+                       standstill=settings.standstill, integration=settings.integration)
     return model, contact
 
 
 def run_tow_test(settings: TowTestSettings, progress: bool | None = None) -> TowTestRun:
-    """Run the tow test; raises SimulationDiverged (time and wheel named) on failure."""
+    """Run the tow test to the standstill (+ hold) or ``max_time``; raises
+    SimulationDiverged (time and wheel named) on failure."""
     steady = steady_reference(settings)
-    end_time = planned_end_time(settings, float(steady.traction[-1]))
     model, contact = build_model(settings)
-    bar = ProgressBar(end_time, label=f"tow test {settings.soil_name or settings.soil.name} "
-                                      f"{settings.inflation / BAR:g} bar", enabled=progress)
+    bar = ProgressBar(settings.max_time,
+                      label=f"tow test {settings.soil_name or settings.soil.name} "
+                            f"{settings.inflation / BAR:g} bar", enabled=progress)
     if hasattr(model, "set_progress"):
         model.set_progress(bar.update)
     t0 = time.perf_counter()
     try:
-        sim = model.run(end_time)
+        sim = model.run(settings.max_time)
     finally:
         bar.close()
     wall = time.perf_counter() - t0
     log = log_columns(sim)
     output.check_finite_columns(log)
-    summary = summarise(settings, log, contact, steady, float(log["time"][-1]), wall)
+    events = {k: getattr(sim, k) for k in sim.EVENTS}
+    summary = summarise(settings, log, contact, steady, float(model.model_time), wall, events)
     ruts = {w: contact.rut_profile(i) for i, w in enumerate(WHEEL_NAMES)}
     return TowTestRun(settings, log, summary, steady.slip, steady.traction, ruts)
 
@@ -240,13 +323,18 @@ def write_tow_test(run: TowTestRun, out_dir, measured: dict | None = None) -> No
         output.write_csv(tmp / "log.csv", run.log)
         output.write_json(tmp / "summary.json", run.summary)
         plots.time_history(run.log, tmp / "time_history.png", title, measured)
-        braking = run.log["time"] >= run.settings.brake.start_time
+        t_b = s["brake_start_time_s"]
+        braking = run.log["time"] >= (t_b if t_b is not None else math.inf)
         plots.traction_slip(run.log["slip_front"][braking], run.log["rope_force"][braking],
                             run.steady_slip, run.steady_traction, tmp / "traction_slip.png",
                             title)
 
 
 # -- command line -----------------------------------------------------------------
+
+#: Default brake-start distance [m] of ``softsoil tow-test``.
+DEFAULT_BRAKE_DISTANCE = BrakeTruck.start_distance
+
 
 def add_parser(sub) -> None:
     """Register ``softsoil tow-test``."""
@@ -258,15 +346,25 @@ def add_parser(sub) -> None:
                                                                "(default 7.5)")
     p.add_argument("--truck-file", help="truck TOML (default: the MAN 451)")
     p.add_argument("--out", required=True, help="output folder (replaced whole)")
-    p.add_argument("--brake-start", type=float, default=BrakeTruck.start_time,
-                   help=f"time the brake truck starts braking [s] (default "
-                        f"{BrakeTruck.start_time:g})")
+    p.add_argument("--brake-distance", type=float,
+                   help=f"travel of the test truck [m] at which the brake truck starts "
+                        f"braking (default {DEFAULT_BRAKE_DISTANCE:g}; off with only "
+                        f"--brake-start)")
+    p.add_argument("--brake-start", type=float,
+                   help="time [s] at which the brake truck starts braking (instead of "
+                        "the distance; with both, the first one reached)")
     p.add_argument("--brake-rate", type=float, default=BrakeTruck.force_rate,
                    help=f"rise rate of the braking force [N/s] (default "
                         f"{BrakeTruck.force_rate:g})")
-    p.add_argument("--hold", type=float, default=2.0,
-                   help="seconds the run goes on after the estimated standstill (default 2)")
-    p.add_argument("--end-time", type=float, help="model time [s] (default: automatic)")
+    p.add_argument("--drive-off-time", type=float, default=TowTestSettings.drive_off_time,
+                   help=f"time [s] over which the throttle opens at the start (default "
+                        f"{TowTestSettings.drive_off_time:g})")
+    p.add_argument("--hold", type=float, default=TowTestSettings.hold_time,
+                   help=f"seconds the run goes on after the standstill (default "
+                        f"{TowTestSettings.hold_time:g})")
+    p.add_argument("--max-time", type=float, default=TowTestSettings.max_time,
+                   help=f"largest model time [s] (default {TowTestSettings.max_time:g}); "
+                        f"the run normally ends at the standstill + --hold")
     p.add_argument("--step", type=float, default=Integration.step,
                    help=f"time step [s] (default {Integration.step:g})")
     p.add_argument("--replay", help="CSV record with time, speed, omega_front (SI) to impose")
@@ -275,15 +373,34 @@ def add_parser(sub) -> None:
 
 
 def settings_from_args(args) -> TowTestSettings:
-    """TowTestSettings from parsed command-line arguments (bar -> Pa here)."""
+    """TowTestSettings from parsed command-line arguments (bar -> Pa here); bad
+    values raise ValueError naming the flag, the value and the valid range."""
     from scenarios.cli import check_pressure_bar, resolve_soils
+    check = terrain.validation.check_range
     truck = TruckSpec.from_toml(args.truck_file) if args.truck_file else MAN_451
     soil = resolve_soils([args.soil], args.soil_file)[args.soil]
-    brake = replace(BrakeTruck(), start_time=args.brake_start, force_rate=args.brake_rate)
+    max_time = check("--max-time", args.max_time, 0.0, 1e4, "s", low_open=True)
+    distance = args.brake_distance
+    if distance is None and args.brake_start is None:
+        distance = DEFAULT_BRAKE_DISTANCE
+    if distance is not None:
+        distance = check("--brake-distance", distance, 0.0, 1e4, "m")
+    start = None if args.brake_start is None else check("--brake-start", args.brake_start,
+                                                        0.0, max_time, "s")
+    rate = check("--brake-rate", args.brake_rate, 0.0, 1e8, "N/s", low_open=True)
+    drive_off = check("--drive-off-time", args.drive_off_time, 0.0, max_time, "s")
+    hold = check("--hold", args.hold, 0.0, 100.0, "s")
+    step = check("--step", args.step, 0.0, 0.1, "s", low_open=True)
+    brake = replace(BrakeTruck(), start_distance=distance, start_time=start, force_rate=rate)
     return TowTestSettings(soil=soil, inflation=check_pressure_bar(args.pressure, truck.tire),
-                           truck=truck, brake=brake, integration=replace(Integration(),
-                                                                         step=args.step),
-                           hold_time=args.hold, end_time=args.end_time, soil_name=args.soil)
+                           truck=truck, brake=brake,
+                           integration=replace(Integration(), step=step),
+                           drive_off_time=drive_off, hold_time=hold, max_time=max_time,
+                           soil_name=args.soil)
+
+
+def _cm(value) -> str:
+    return "n/a" if value is None else f"{value * 100:.1f}"
 
 
 def run_command(args) -> int:
@@ -296,14 +413,17 @@ def run_command(args) -> int:
     try:
         run = run_tow_test(settings, progress=progress)
     except SimulationDiverged as err:
-        print(f"softsoil tow-test: simulation stopped: {err}; nothing written", file=sys.stderr)
+        text = " ".join(str(err).split())
+        print(f"softsoil tow-test: simulation stopped: {text}; nothing written", file=sys.stderr)
         return 3
     write_tow_test(run, args.out)
     s = run.summary
+    stop = (f"stood still at t = {s['standstill_time_s']:.1f} s" if s["stopped"] else
+            f"no standstill within {s['max_time_s']:g} s")
     print(f"{s['soil']} {s['inflation_bar']:g} bar: T = {s['traction_N']:.0f} N, "
           f"U = {s['circumferential_force_N']:.0f} N, R = U - T = "
-          f"{s['rolling_resistance_N']:.0f} N, ruts {s['rut_depth_front_m'] * 100:.1f} / "
-          f"{s['rut_depth_rear_m'] * 100:.1f} cm, stopped {s['stopped']}, "
+          f"{s['rolling_resistance_N']:.0f} N, ruts {_cm(s['rut_depth_front_m'])} / "
+          f"{_cm(s['rut_depth_rear_m'])} cm, stopped {s['stopped']} ({stop}), "
           f"RTF {s['real_time_factor']:.1f} -> {args.out}")
     return 0
 

@@ -49,6 +49,9 @@ class Soil:
         sec. 2.4.3: repetitive loading).  Defaults: A_u = 5.03e8 N/m^4, Wong's
         value for LETE sand, and k_0 = 1e7 N/m^3 (assumed; Wong's k_0 = 0 for
         sand would make the elastic range p1/k_u of shallow ruts unbounded).
+    slip_sinkage : float
+        S [-], slip-sinkage coefficient of z_j = z0 (1 + S |s|) (Lyasko 2010; used by
+        the extended model only); default 1.0, assumed.
     name, source : str
         Label and where the numbers come from.
     """
@@ -63,6 +66,7 @@ class Soil:
     kphi: float | None = None
     reload_base: float = 1.0e7
     reload_slope: float = 5.03e8
+    slip_sinkage: float = 1.0
     name: str = "custom"
     source: str = "user"
     notes: dict = field(default_factory=dict, compare=False)
@@ -76,6 +80,7 @@ class Soil:
         check_range("soil.gamma", self.gamma, 0.0, 3e4, "N/m^3", low_open=True)
         check_range("soil.reload_base", self.reload_base, 0.0, 1e13, "N/m^3", low_open=True)
         check_range("soil.reload_slope", self.reload_slope, 0.0, 1e13, "N/m^4")
+        check_range("soil.slip_sinkage", self.slip_sinkage, 0.0, 10.0, "-")
         if (self.kc is None) != (self.kphi is None):
             raise ValueError("soil.kc and soil.kphi must be given together (Bekker form "
                              "k = kc/b + kphi), got only one of them")
@@ -157,7 +162,8 @@ def get_soil(name: str) -> Soil:
                          f"{', '.join(sorted(SOILS))}") from None
 
 
-_SI_KEYS = {"k", "n", "c", "phi", "K", "gamma", "kc", "kphi", "reload_base", "reload_slope", "source"}
+_SI_KEYS = {"k", "n", "c", "phi", "K", "gamma", "kc", "kphi", "reload_base", "reload_slope",
+            "slip_sinkage", "source"}
 
 
 def soil_from_mapping(name: str, table: dict) -> Soil:

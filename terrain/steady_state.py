@@ -10,7 +10,8 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from terrain import resistance, shear, sinkage
+from terrain import extended_terms, resistance, shear, sinkage
+from terrain.models import get_model
 from terrain.soil import Soil
 from terrain.validation import check_range
 
@@ -34,7 +35,9 @@ class WheelResult:
     effective_radius : r_e = D/2 - f0 [m]
     compaction_resistance : R_c [N]
     tire_resistance : R_t [N]
-    rolling_resistance : R = R_c + R_t [N]
+    bulldozing_resistance : R_b [N] (extended model; 0 in the paper's)
+    side_wall_resistance : R_s [N] (extended model; 0 in the paper's)
+    rolling_resistance : R = R_c + R_t + R_b + R_s [N]
     circumferential_force : U(slip) [N]
     max_circumferential_force : U_max [N]
     drawbar_pull : T = U - R [N]
@@ -55,6 +58,8 @@ class WheelResult:
     effective_radius: np.ndarray
     compaction_resistance: np.ndarray
     tire_resistance: np.ndarray
+    bulldozing_resistance: np.ndarray
+    side_wall_resistance: np.ndarray
     rolling_resistance: np.ndarray
     circumferential_force: np.ndarray
     max_circumferential_force: np.ndarray
@@ -96,7 +101,7 @@ def _pressure_closure_sinkage(k, n, B, D, Fz, h1, k_0, A_u, p_g):
 
 
 def solve_wheel(soil: Soil, tire, load, inflation, slip=0.0, closure: str = "stiffness",
-                rut_depth=0.0) -> WheelResult:
+                rut_depth=0.0, model="paper") -> WheelResult:
     """Steady state of a wheel on soil (MODEL.md steps 1-9).
 
     Parameters
@@ -117,6 +122,10 @@ def solve_wheel(soil: Soil, tire, load, inflation, slip=0.0, closure: str = "sti
         How the deflection follows from the pressure (MODEL.md step 5).
     rut_depth : array_like
         Depth [m] of a rut left by earlier passes (multi-pass); 0 = fresh soil.
+    model : str or terrain.models.ModelOptions
+        ``"paper"`` (default) or ``"extended"`` (bulldozing, side walls and
+        slip-sinkage, terrain.extended_terms).  With slip-sinkage the rut and the
+        compaction deepen by 1 + S |s|; ``sinkage`` stays the equilibrium z0.
 
     Returns
     -------
@@ -152,10 +161,14 @@ def solve_wheel(soil: Soil, tire, load, inflation, slip=0.0, closure: str = "sti
                                            p_i + tire.carcass_pressure)
 
     L = sinkage.contact_length(z0, f0, D)
+    options = get_model(model)
+    sc = extended_terms.soil_constants(soil.c, soil.phi, soil.gamma, soil.slip_sinkage) \
+        if options.any else None
+    dig = extended_terms.slip_sinkage_factor(sc, s) if options.slip_sinkage else 1.0
     if multipass:
         p1, ku, ze = sinkage.reload_parameters(k, n, soil.reload_base, soil.reload_slope, h1)
         carried, _ = sinkage.rut_load(k, n, B, h1, ku, ze, z0, L)
-        new_depth = h1 + np.maximum(z0 - ze, 0.0)
+        new_depth = h1 + np.maximum(z0 - ze, 0.0) * dig
         R_c = resistance.compaction_resistance_in_rut(k, n, B, h1, new_depth)
         bottom = sinkage.rut_pressure(k, n, h1, ku, ze, z0)
         split = np.where((ze > 0) & (ze < z0), ze / np.where(z0 > 0, z0, 1.0), 0.5)
@@ -165,18 +178,24 @@ def solve_wheel(soil: Soil, tire, load, inflation, slip=0.0, closure: str = "sti
             soil.c, soil.phi, soil.K, split=split)
     else:
         carried = sinkage.fresh_soil_load(k, n, B, z0, L)
-        new_depth = z0
-        R_c = resistance.compaction_resistance(k, n, B, z0)
+        new_depth = z0 * dig
+        R_c = resistance.compaction_resistance(k, n, B, new_depth)
         bottom = k * z0 ** n
         U = shear.janosi_circumferential_force(s, B, L, bottom, n, soil.c, soil.phi, soil.K)
     R_t = resistance.tire_resistance(tire.hysteresis, Fz, f0, D)
+    zero = np.zeros_like(z0)
+    R_b = extended_terms.bulldozing_resistance(sc, B, D, new_depth - h1) \
+        if options.bulldozing else zero
+    R_s = extended_terms.side_wall_resistance(sc, k, n, new_depth, L) \
+        if options.side_walls else zero
     U_max = shear.max_circumferential_force(B, L, Fz, soil.c, soil.phi)
-    R = R_c + R_t
+    R = R_c + R_t + R_b + R_s
     return WheelResult(
         load=Fz, inflation=p_i, slip=s, prior_rut_depth=h1, sinkage=z0, rut_depth=new_depth,
         deflection=f0, contact_length=L, surrogate_diameter=sinkage.surrogate_diameter(z0, L),
         bottom_pressure=bottom, effective_radius=0.5 * D - f0, compaction_resistance=R_c,
-        tire_resistance=R_t, rolling_resistance=R, circumferential_force=U,
+        tire_resistance=R_t, bulldozing_resistance=R_b, side_wall_resistance=R_s,
+        rolling_resistance=R, circumferential_force=U,
         max_circumferential_force=U_max, drawbar_pull=U - R,
         deflection_exceeded=f0 > tire.max_deflection,
         vertical_residual=(carried - Fz) / Fz,

@@ -13,8 +13,8 @@ from terrain.interface import ContactState, WheelContact
 from terrain.rigid import RigidGround
 from vehicle.binding import SimulationDiverged, slip_speed_derivative
 from vehicle.driveline import Driveline, governor_torque
-from vehicle.model import (Integration, Replay, TowRope, TruckModel, static_wheel_heights,
-                           wheel_setups)
+from vehicle.model import (BrakeTruck, Integration, Replay, Standstill, TowRope, TruckModel,
+                           static_wheel_heights, wheel_setups)
 from vehicle.spec import GRAVITY, MAN_451, MAN_451_TOML, TruckSpec
 
 G = GRAVITY
@@ -263,11 +263,82 @@ def test_replay_reports_the_torque_needed():
                                               rel=2e-2)
 
 
-def test_tow_rope_pulls_only_when_stretched():
-    model = rigid_truck(tow=TowRope(slack=0.3), integration=Integration(step=5e-3,
-                                                                        log_every=1))
-    log = model.run(1.0)
-    slack = log.distance < 0.2                     # rope still slack
-    assert slack.any() and np.all(log.rope_force[slack] == 0.0)
+def test_brake_truck_follows_slack_then_rope_pulls_only_when_stretched():
+    # the brake truck drives along by itself until braking starts (time trigger
+    # here): the rope stays slack (zero force) while the test truck drives off;
+    # from the brake start its drive is off, the gap closes and the rope pulls
+    # only once it is stretched
+    slack = 0.3
+    brake = BrakeTruck(start_distance=None, start_time=1.5, force_rate=4e4)
+    model = rigid_truck(tow=TowRope(slack=slack), brake=brake, drive_off_time=0.5,
+                        standstill=None, integration=Integration(step=5e-3, log_every=1))
+    log = model.run(3.0)
+    assert log.brake_start_time == pytest.approx(1.5, abs=5e-3)
+    before = log.time < log.brake_start_time
+    assert log.speed[before].max() > 0.5                  # it did drive off
+    assert np.all(log.rope_force[before] == 0.0)
+    # following: it has caught up with the test truck's speed by the brake start
+    i = np.flatnonzero(before)[-1]
+    assert log.brake_speed[i] == pytest.approx(log.speed[i], abs=0.01)
+    after = ~before
+    assert np.any(log.rope_force[after] == 0.0)           # slack taken up first
     assert log.rope_force.max() > 1e3
     assert np.all(log.rope_force >= 0.0)
+    assert np.all(log.brake_force[before] == 0.0) and log.brake_force[-1] > 0.0
+    assert not log.stopped and math.isnan(log.standstill_time)
+
+
+def test_brake_start_by_distance():
+    brake = BrakeTruck(start_distance=0.5, force_rate=4e4)
+    model = rigid_truck(tow=TowRope(), brake=brake, drive_off_time=0.5, standstill=None,
+                        integration=Integration(step=5e-3, log_every=1))
+    log = model.run(2.5)
+    assert log.brake_start_distance == pytest.approx(0.5, abs=0.01)
+    i = np.searchsorted(log.time, log.brake_start_time)
+    assert log.distance[i] == pytest.approx(0.5, abs=0.01)
+    assert np.all(log.brake_force[:i] == 0.0)
+
+
+def test_drive_off_ramps_the_throttle():
+    # the governor's set speed ramps 0 -> full over drive_off_time: the drive
+    # torque starts small (no full-torque spike at t = 0), the axle speed follows
+    # the ramp and ends at the governed speed
+    t_off = 2.0
+    model = rigid_truck(drive_off_time=t_off, integration=Integration(step=5e-3, log_every=1))
+    log = model.run(3.0)
+    full = model.driveline.max_axle_torque
+    assert log.throttle[0] == pytest.approx(5e-3 / t_off)
+    assert log.throttle[-1] == 1.0
+    assert np.all(np.diff(log.throttle) >= 0.0)
+    assert np.abs(log.drive_torque[log.time < 0.2]).max() < 0.2 * full
+    assert np.abs(log.slip_front[:20]).max() < 0.5      # no full slip at the start
+    no_load = model.driveline.no_load_axle_speed
+    ramp = (log.time > 0.3) & (log.time < t_off)
+    assert np.all(log.axle_speed[ramp] <= log.throttle[ramp] * no_load * 1.001)
+    assert log.axle_speed[-1] == pytest.approx(no_load, rel=0.02)
+
+
+def test_full_throttle_at_once_without_drive_off():
+    model = rigid_truck(drive_off_time=0.0, integration=Integration(step=5e-3, log_every=1))
+    log = model.run(0.2)
+    assert np.all(log.throttle == 1.0)
+    assert log.drive_torque[0] == pytest.approx(model.driveline.max_axle_torque, rel=1e-6)
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    (dict(start_distance=-1.0), ["BrakeTruck.start_distance", "-1.0", "range"]),
+    (dict(start_time=-2.0), ["BrakeTruck.start_time", "-2.0"]),
+    (dict(follow_frequency=0.0), ["BrakeTruck.follow_frequency", "0.0"]),
+])
+def test_bad_brake_truck_names_the_parameter(kwargs, words):
+    with pytest.raises(ValueError) as err:
+        BrakeTruck(**kwargs)
+    for w in words:
+        assert w in str(err.value)
+
+
+def test_bad_procedure_values_name_the_parameter():
+    with pytest.raises(ValueError, match="drive_off_time = -1.0"):
+        rigid_truck(drive_off_time=-1.0)
+    with pytest.raises(ValueError, match="Standstill.hold_time"):
+        Standstill(hold_time=-1.0)

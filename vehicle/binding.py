@@ -37,6 +37,24 @@ pair at the predicted end of step (one more terrain evaluation, in transients
 only).  At a steady state dw = dv = 0 and the loads equal the terrain's forces:
 steady states are unchanged, transients are damped as by implicit Euler.
 
+Test procedure
+--------------
+Throttle: the governor's set speed is theta(t) w_gov with theta ramping from 0
+to 1 over ``drive_off_time`` (the droop band scales with it, M_theta(w) =
+M(w / theta)); the implicit governor step is solved in the scaled speed
+u = w / theta.  Brake truck: before the brake start a follow controller on its
+own drive keeps the rope gap e = |hitch - rope end| - (length - slack) at
+zero, critically damped, implicit Euler in its speed,
+
+    m dv_b = h F,  F = -g m (w_c^2 (e + h e') + 2 w_c e'),  e' = e'_0 + g dv_b,
+
+(g = d|gap|/dx_b, about -1), so the rope is slack and carries nothing; from
+the brake start (test-truck travel ``start_distance`` or time ``start_time``)
+the drive is off and the braking force rises.  End: once braking has started,
+the first state with speed < ``Standstill.speed`` and front slip >
+``Standstill.slip`` is the standstill; ``hold_time`` later the pre-step
+returns False, which stops Exudyn's solver after that step as a success.
+
 Imposed kinematics (replay)
 ---------------------------
 With a :class:`Replay` the front spin increment is prescribed,
@@ -78,8 +96,13 @@ class SimulationLog:
     circumferential: U per wheel [N]; U_front: U_FL + U_FR [N];
     rolling_resistance: R per wheel [N]; R_total [N]; normal [N]; sinkage [m];
     rut_depth [m]; deflection [m]; effective_radius [m]; height: wheel-centre
-    heights [m]; pitch: chassis pitch angle, nose down positive [rad].
+    heights [m]; pitch: chassis pitch angle, nose down positive [rad];
+    throttle: governor set speed / full set speed [-].
     count: number of records; message: divergence message or "".
+    brake_start_time [s], brake_start_distance [m]: when and where braking
+    started (NaN: never); standstill_time [s]: first standstill with spinning
+    front wheels after the brake start (NaN: never); stopped: the run ended
+    ``hold_time`` after that standstill (not at the maximum time).
     """
 
     time: np.ndarray
@@ -104,11 +127,18 @@ class SimulationLog:
     deflection: np.ndarray
     effective_radius: np.ndarray
     height: np.ndarray
+    throttle: np.ndarray
     count: int = 0
     message: str = ""
+    brake_start_time: float = math.nan
+    brake_start_distance: float = math.nan
+    standstill_time: float = math.nan
+    stopped: bool = False
 
     SCALARS = ("time", "distance", "speed", "axle_speed", "slip_front", "drive_torque",
-               "rope_force", "brake_force", "brake_speed", "U_front", "R_total", "pitch")
+               "rope_force", "brake_force", "brake_speed", "U_front", "R_total", "pitch",
+               "throttle")
+    EVENTS = ("brake_start_time", "brake_start_distance", "standstill_time", "stopped")
     WHEELS = ("omega", "slip", "circumferential", "rolling_resistance", "normal",
               "sinkage", "rut_depth", "deflection", "effective_radius", "height")
 
@@ -123,7 +153,8 @@ class SimulationLog:
         """A copy holding only the recorded rows."""
         n = self.count
         arrays = {k: getattr(self, k)[:n].copy() for k in self.SCALARS + self.WHEELS}
-        return SimulationLog(**arrays, count=n, message=self.message)
+        events = {k: getattr(self, k) for k in self.EVENTS}
+        return SimulationLog(**arrays, count=n, message=self.message, **events)
 
 
 @dataclass(frozen=True)
@@ -291,6 +322,10 @@ class TerrainBinding:
     newton_slip : float
         Predicted front slip change [-] above which the second Newton
         iteration is taken.
+    drive_off_time : float
+        Throttle ramp time [s] (0: full throttle from the start).
+    standstill : vehicle.model.Standstill or None
+        End-of-test rule, armed at the brake start; None: run to the end.
 
     Attributes
     ----------
@@ -302,7 +337,8 @@ class TerrainBinding:
     """
 
     def __init__(self, mbs, items, contact, driveline, step, n_steps, log_every,
-                 tow=None, brake=None, replay=None, stabilise=True, newton_slip=0.01):
+                 tow=None, brake=None, replay=None, stabilise=True, newton_slip=0.01,
+                 drive_off_time=0.0, standstill=None):
         self.items = items
         self.contact = contact
         self.step = step
@@ -311,12 +347,28 @@ class TerrainBinding:
         self.newton_steps = [0]
         #: [callable(t [s]) or None], called every 50 steps with the model time
         self.progress = [None]
+        #: [x, height] of the wheel centres at the last pre-step (for messages)
+        self.last_state = [None, None]
         self.pre_step = self._make_pre_step(mbs, items, contact, driveline, step, int(n_steps),
                                             int(log_every), tow, brake, replay, stabilise,
-                                            newton_slip)
+                                            newton_slip, float(drive_off_time), standstill)
+
+    def deepest_wheel(self) -> str:
+        """Text naming the wheel that sank deepest relative to its limit at the
+        last pre-step (for solver failures that name no wheel themselves)."""
+        x, z = self.last_state
+        if x is None:
+            return "no wheel state recorded"
+        names = list(self.items.wheel_names)
+        r0 = list(self.items.wheel_radius)
+        limits = getattr(self.contact, "max_penetration", None)
+        limit = list(limits) if limits is not None else [0.999 * r for r in r0]
+        i = max(range(len(names)), key=lambda j: (r0[j] - z[j]) / limit[j])
+        return (f"deepest wheel {names[i]}: {r0[i] - z[i]:.3f} m below z = 0 (limit "
+                f"{limit[i]:.3f} m) at x = {x[i]:.2f} m")
 
     def _make_pre_step(self, mbs, it, contact, driveline, h, n_steps, log_every, tow, brake,
-                       replay, stabilise, newton_slip):
+                       replay, stabilise, newton_slip, drive_off_time, standstill):
         """Build the per-step closure (locals and cell variables only)."""
         import exudyn as exu
         isfinite, tanh, sqrt = math.isfinite, math.tanh, math.sqrt
@@ -358,10 +410,18 @@ class TerrainBinding:
         has_rope = tow is not None and it.hitch_force is not None
         if has_rope:
             k_rope, c_rope, l_rope = tow.stiffness, tow.damping, tow.length
+            gap = tow.length - tow.slack          # follow controller's set gap
             ib, bref, z_brake = it.brake_index, it.brake_ref_x, it.brake_hitch_z
             m_b, ve_b = brake.mass, brake.velocity_eps
-            f_max, f_rate, t_b = brake.max_force, brake.force_rate, brake.start_time
+            f_max, f_rate = brake.max_force, brake.force_rate
+            d_start, t_start = brake.start_distance, brake.start_time
+            om_f = 2.0 * math.pi * brake.follow_frequency
             l_hitch, l_brake = it.hitch_force, it.brake_load
+        #: [brake start time or None, standstill time or None]
+        events = [None, None]
+        if standstill is not None:
+            ss_speed, ss_slip, ss_hold = standstill.speed, standstill.slip, standstill.hold_time
+        t_off = drive_off_time
         if replay is not None:
             v_tab, s_tab, w_tab = replay.tables(h, n_steps)
             k_c, d_c = it.controller_gains
@@ -378,15 +438,17 @@ class TerrainBinding:
         zeros3 = [0.0, 0.0, 0.0]
         zeros4 = [0.0, 0.0, 0.0, 0.0]
         binding = self
+        last_state = self.last_state
 
         def diverged(t, text):
             binding.message = log.message = f"diverged at t = {t:.3f} s: {text}"
             return False
 
-        def solve(U, r, kU, kV, fx_other, w_axle, dv_ref, dwf_ref):
+        def solve(U, r, kU, kV, fx_other, w_axle, dv_ref, dwf_ref, th):
             """Linearly implicit step (module docstring): rear dw_j = a_j + b_j dv,
-            truck dv = p + q dw_f, front A dw_f = h M(w + dw_f) - B.  Returns
-            dw_f, dw_RL, dw_RR [rad/s], dv [m/s], axle torque M [N m]."""
+            truck dv = p + q dw_f, front A dw_f = h M_th(w + dw_f) - B, throttle
+            th in (0, 1].  Returns dw_f, dw_RL, dw_RR [rad/s], dv [m/s], axle
+            torque M [N m]."""
             rU_f = r[0] * U[0] + r[1] * U[1]
             rkU_f = r[0] * kU[0] + r[1] * kU[1]
             rkV_f = r[0] * kV[0] + r[1] * kV[1]
@@ -400,10 +462,18 @@ class TerrainBinding:
                 q_ = h * (kU[0] + kU[1]) / den
                 A_ = i_front + h * (rkU_f + rkV_f * q_)
                 B_ = h * (rU_f + rkV_f * p_)
-                if stabilise:
-                    dwf, M = implicit_step(w_axle, A_, B_, h)
+                if th >= 1.0:
+                    if stabilise:
+                        dwf, M = implicit_step(w_axle, A_, B_, h)
+                    else:
+                        M = axle_torque(w_axle)[0]
+                        dwf = (h * M - B_) / A_
+                elif stabilise:
+                    # M_th(w) = M(w / th): solve for du = dw / th in u = w / th
+                    du, M = implicit_step(w_axle / th, A_ * th, B_, h)
+                    dwf = du * th
                 else:
-                    M = axle_torque(w_axle)[0]
+                    M = axle_torque(w_axle / th)[0]
                     dwf = (h * M - B_) / A_
                 dv = p_ + q_ * dwf
             else:
@@ -411,8 +481,9 @@ class TerrainBinding:
                 M = ((i_front + h * rkU_f) * dwf + h * (rU_f + rkV_f * dv)) / h
             return dwf, a2 + b2 * dv, a3 + b3 * dv, dv, M
 
-        def record(t, distance, speed, w_axle, M, rope, fb, vb, x, z, w, st):
+        def record(t, distance, speed, w_axle, M, rope, fb, vb, x, z, w, st, th):
             n = log.count
+            L["throttle"][n] = th
             U, R, s = st.circumferential, st.rolling_resistance, st.slip
             rot = get_node(chassis_node, ROT).tolist()
             L["time"][n] = t
@@ -450,6 +521,8 @@ class TerrainBinding:
             vx = [v[ix0], v[ix1], v[ix2], v[ix3]]
             vz = [v[iz0], v[iz1], v[iz2], v[iz3]]
             w = [v[iw0], v[iw1], v[iw2], v[iw3]]
+            last_state[0] = x
+            last_state[1] = z
             if not isfinite(sum(x) + sum(z) + sum(vx) + sum(vz) + sum(w)):
                 for i in range(4):
                     if not isfinite(x[i] + z[i] + vx[i] + vz[i] + w[i]):
@@ -489,16 +562,31 @@ class TerrainBinding:
                         dx * (vb - vh[0]) - dy * vh[1] - dz * vh[2]) / dist
                     if rope < 0.0:
                         rope = 0.0
-                # brake: F_b(t) tanh(v_b / v_eps), F_b rising linearly from t_b;
-                # linearly implicit in the brake truck's speed (its only DOF)
-                fbt = f_rate * (t_end - t_b) if t_end > t_b else 0.0
-                if fbt > f_max:
-                    fbt = f_max
-                th = tanh(vb / ve_b)
-                kb = fbt * (1.0 - th * th) / ve_b
                 f_rope_b = -rope * dx / dist
-                fb = fbt * th + kb * h * (f_rope_b - fbt * th) / (m_b + h * kb)
-                set_load(l_brake, "load", f_rope_b - fb)
+                if events[0] is None and ((d_start is not None and q[ic_x] >= d_start) or
+                                          (t_start is not None and t >= t_start - 1e-9 * h)):
+                    events[0] = t                       # brake start
+                    log.brake_start_time = t
+                    log.brake_start_distance = q[ic_x]
+                if events[0] is None:
+                    # own drive: implicit critically damped follow controller on the
+                    # gap error e (module docstring); g = d|gap|/dx_b
+                    gd = dx / dist
+                    e = dist - gap
+                    de = (dx * (vb - vh[0]) - dy * vh[1] - dz * vh[2]) / dist
+                    dvb = -gd * h * (om_f * om_f * (e + h * de) + 2.0 * om_f * de) / (
+                        1.0 + gd * gd * (h * h * om_f * om_f + 2.0 * h * om_f))
+                    set_load(l_brake, "load", f_rope_b + m_b * dvb / h)
+                else:
+                    # brake: F_b(t) tanh(v_b / v_eps), F_b rising linearly from the
+                    # brake start; linearly implicit in the brake truck's speed
+                    fbt = f_rate * (t_end - events[0])
+                    if fbt > f_max:
+                        fbt = f_max
+                    tb = tanh(vb / ve_b)
+                    kb = fbt * (1.0 - tb * tb) / ve_b
+                    fb = fbt * tb + kb * h * (f_rope_b - fbt * tb) / (m_b + h * kb)
+                    set_load(l_brake, "load", f_rope_b - fb)
                 if rope > 0.0:
                     f = rope / dist
                     set_load(l_hitch, "loadVector", [f * dx, f * dy, f * dz])
@@ -526,8 +614,9 @@ class TerrainBinding:
                       ks[3] * dsdv(w[3], r[3], vx[3], s[3], veps)]
             else:
                 kU = kV = zeros4
+            th = t_end / t_off if t_end < t_off else 1.0
             Ub = U
-            dwf, dw2, dw3, dv, M = solve(Ub, r, kU, kV, fx_other, w_axle, dv_ref, dwf_ref)
+            dwf, dw2, dw3, dv, M = solve(Ub, r, kU, kV, fx_other, w_axle, dv_ref, dwf_ref, th)
             if stabilise:
                 # second Newton iteration for the driven front pair when its slip
                 # moves far: re-linearise U at the predicted end of step.  On the
@@ -552,7 +641,7 @@ class TerrainBinding:
                         # U ~ U2 + kU (w' - w_p) + kV (v' - v_p), as increments from now
                         Ub[i] = st2.circumferential[i] - kU[i] * dwf - kV[i] * dv
                     dwf, dw2, dw3, dv, M = solve(Ub, r, kU, kV, fx_other, w_axle, dv_ref,
-                                                 dwf_ref)
+                                                 dwf_ref, th)
                     n_newton[0] += 1
             u0 = Ub[0] + kU[0] * dwf + kV[0] * dv
             u1 = Ub[1] + kU[1] * dwf + kV[1] * dv
@@ -585,8 +674,16 @@ class TerrainBinding:
                         progress[0](t)
                     except Exception:       # a broken progress display must not stop a run
                         progress[0] = None
-            if k % log_every == 0 and log.count < n_log:
-                record(t, q[ic_x], vc, w_axle, M, rope, fb, vb, x, z, w, st)
-            return True
+            go_on = True
+            if standstill is not None and events[0] is not None:
+                if events[1] is None and abs(vc) < ss_speed and 0.5 * (s[0] + s[1]) > ss_slip:
+                    events[1] = t
+                    log.standstill_time = t
+                if events[1] is not None and t >= events[1] + ss_hold - 1e-9 * h:
+                    log.stopped = True
+                    go_on = False               # Exudyn stops after this step, as a success
+            if (k % log_every == 0 or not go_on or k == n_steps - 1) and log.count < n_log:
+                record(t, q[ic_x], vc, w_axle, M, rope, fb, vb, x, z, w, st, th)
+            return go_on
 
         return pre_step

@@ -19,13 +19,33 @@ Bodies (all ``NodeRigidBodyRotVecLG``, Lie-group rotation vectors): chassis
   :class:`vehicle.binding.TerrainBinding`;
 * towrope: tension-only spring-damper hitch -> brake truck, explicit in the
   pre-step (its period, 2 pi sqrt(m_eff/k) ~ 1 s, is hundreds of steps);
-  brake truck braking force F_b(t) tanh(v_b / v_eps), F_b rising linearly;
+* brake truck: until braking starts it drives along by itself, a critically
+  damped follow controller on its own drive (implicit Euler in its speed)
+  that keeps the rope just slack (gap = length - slack), so the rope carries
+  nothing; from the brake start (a travel distance of the test truck, or a
+  time) its drive is off and it brakes with F_b(t) tanh(v_b / v_eps), F_b
+  rising linearly;
 * straight-line guide: the terrain interface has longitudinal forces only, so
   nothing would resist yaw and side drift (measured: with unequal front
   pressures the truck yawed 14 deg in 4 s).  A ``GenericJoint`` ground - chassis
   locks the lateral translation and the yaw of a point on the ground below the
   chassis CG (where tire side forces would act); heave, pitch and roll stay
   free.
+
+The test procedure (the field test; :meth:`TruckModel.run`):
+
+1. drive-off: the driver opens the throttle, i.e. the governor's set speed
+   ramps linearly from 0 to full over ``drive_off_time`` (the droop band
+   scales with the set speed), so the wheels spin up with the truck instead of
+   taking the full torque at t = 0;
+2. the truck drives on at its governed speed; the brake truck follows with the
+   rope slack;
+3. when the test truck has travelled ``BrakeTruck.start_distance`` (or at
+   ``BrakeTruck.start_time``) the brake truck brakes with a rising force;
+4. once the truck stands with spinning front wheels (:class:`Standstill`:
+   speed below ``speed`` and front slip above ``slip``) the run goes on for
+   ``hold_time`` and stops cleanly from the pre-step; the time given to
+   :meth:`TruckModel.run` is only a maximum.
 
 Solver: generalized-alpha, spectral radius 0.8 (spinning Lie-group wheels,
 ``shared/EXUDYN_NOTES.md``), fixed step, no solution files, no graphics.
@@ -51,8 +71,9 @@ from vehicle.binding import ModelItems, Replay, SimulationDiverged, SimulationLo
 from vehicle.driveline import Driveline
 from vehicle.spec import GRAVITY, TruckSpec
 
-__all__ = ["WHEEL_NAMES", "TowRope", "BrakeTruck", "Integration", "Replay", "TruckModel",
-           "wheel_setups", "static_wheel_heights", "SimulationDiverged", "SimulationLog"]
+__all__ = ["WHEEL_NAMES", "TowRope", "BrakeTruck", "Standstill", "Integration", "Replay",
+           "TruckModel", "wheel_setups", "static_wheel_heights", "SimulationDiverged",
+           "SimulationLog"]
 
 #: Wheel order used everywhere (binding order of the terrain contact).
 WHEEL_NAMES = ("FL", "FR", "RL", "RR")
@@ -75,7 +96,8 @@ class TowRope:
     length : float
         Unstretched length [m] (estimate).
     slack : float
-        Initial slack [m]: the trucks start this much closer than ``length``.
+        Slack [m]: the trucks start this much closer than ``length``, and the
+        brake truck's follow controller keeps this gap until braking starts.
     """
 
     stiffness: float = 2.0e5
@@ -94,38 +116,96 @@ class TowRope:
 class BrakeTruck:
     """The braking truck behind the test truck (mass point moving along x).
 
+    Until braking starts it drives along by itself: a follow controller on its
+    own drive keeps the rope gap at ``TowRope.length - TowRope.slack`` (rope
+    slack, no force on the test truck).  Braking starts when the first of the
+    two triggers is reached; from then on its drive is off and it brakes.
+
     Parameters
     ----------
     mass : float
         Mass [kg] (brief: 11 t).
-    start_time : float
-        Time [s] at which the braking force starts to rise.
+    start_distance : float or None
+        Travel [m] of the test truck (chassis, from its start) at which the
+        braking starts; default 15 m, so that the rear wheels run more than
+        10 m in the front wheels' ruts first (wheelbase 4.5 m).  None: no
+        distance trigger.
+    start_time : float or None
+        Time [s] at which the braking starts (an alternative trigger); None:
+        no time trigger.
     force_rate : float
         Rise rate of the braking force dF_b/dt [N/s] (estimate).
     max_force : float
         Largest braking force [N]; default 0.7 m g (friction limit of a braked
         truck on soft soil, estimate).
     velocity_eps : float
-        v_eps [m/s] of the regularised Coulomb law F_b tanh(v_b / v_eps).
+        v_eps [m/s] of the regularised Coulomb law F_b tanh(v_b / v_eps).  It
+        lets the braked truck creep at v_eps atanh(T / F_b) under the rope
+        force T; the creep rolls the test truck's rear wheels a little and so
+        adds a part (creep / soil velocity floor) of their rolling resistance
+        to the end-of-test force balance: 1 mm/s keeps that below 1 %
+        (measured: 1 cm/s lowered the final rope force by 1-2 %).
+    follow_frequency : float
+        Natural frequency f [Hz] of the critically damped follow controller
+        before braking (gains m (2 pi f)^2 and 2 m (2 pi f)); its tracking
+        error under the test truck's acceleration a is a / (2 pi f)^2: 2 mm at
+        the 0.3 m/s^2 of a drive-off on soft soil, 1.6 cm at 2.5 m/s^2 on a
+        road, inside the rope's slack.
     """
 
     mass: float = 11000.0
-    start_time: float = 5.0
+    start_distance: float | None = 15.0
+    start_time: float | None = None
     force_rate: float = 4.0e3
     max_force: float = 0.7 * 11000.0 * GRAVITY
-    velocity_eps: float = 0.01
+    velocity_eps: float = 1e-3
+    follow_frequency: float = 2.0
 
     def __post_init__(self):
         check_range("BrakeTruck.mass", self.mass, 0.0, 1e6, "kg", low_open=True)
-        check_range("BrakeTruck.start_time", self.start_time, 0.0, 1e6, "s")
+        if self.start_distance is not None:
+            check_range("BrakeTruck.start_distance", self.start_distance, 0.0, 1e4, "m")
+        if self.start_time is not None:
+            check_range("BrakeTruck.start_time", self.start_time, 0.0, 1e6, "s")
         check_range("BrakeTruck.force_rate", self.force_rate, 0.0, 1e8, "N/s")
         check_range("BrakeTruck.max_force", self.max_force, 0.0, 1e7, "N")
         check_range("BrakeTruck.velocity_eps", self.velocity_eps, 0.0, 10.0, "m/s",
                     low_open=True)
+        check_range("BrakeTruck.follow_frequency", self.follow_frequency, 0.0, 100.0, "Hz",
+                    low_open=True)
 
-    def force(self, t):
-        """Braking force amplitude F_b(t) [N] at time ``t`` [s]."""
-        return min(self.max_force, max(0.0, self.force_rate * (t - self.start_time)))
+    def force(self, t, start):
+        """Braking force amplitude F_b [N] at time ``t`` [s] for a brake start
+        at ``start`` [s] (0 before it)."""
+        return min(self.max_force, max(0.0, self.force_rate * (t - start)))
+
+
+@dataclass(frozen=True)
+class Standstill:
+    """When the tow test is over: the truck stands with spinning front wheels.
+
+    Checked once braking has started: the first time the chassis speed is
+    below ``speed`` and the mean front slip above ``slip`` is the standstill
+    time; the run ends ``hold_time`` later.
+
+    Parameters
+    ----------
+    speed : float
+        Speed [m/s] below which the truck counts as standing.
+    slip : float
+        Front slip [-] above which the front wheels count as spinning.
+    hold_time : float
+        How long [s] the run goes on after the standstill.
+    """
+
+    speed: float = 0.05
+    slip: float = 0.9
+    hold_time: float = 2.0
+
+    def __post_init__(self):
+        check_range("Standstill.speed", self.speed, 0.0, 1.0, "m/s", low_open=True)
+        check_range("Standstill.slip", self.slip, 0.0, 1.0, "-")
+        check_range("Standstill.hold_time", self.hold_time, 0.0, 100.0, "s")
 
 
 @dataclass(frozen=True)
@@ -240,6 +320,13 @@ class TruckModel:
         Prescribed chassis speed and front spin; the rope and brake truck are
         then left out and the speed controller's force is reported as the
         rope force.
+    drive_off_time : float
+        Time [s] over which the throttle (the governor's set speed) ramps
+        linearly from 0 to full at the start; 0: full throttle from t = 0.
+    standstill : Standstill or None
+        End of the test: once braking has started and the truck stands with
+        spinning front wheels, the run ends ``hold_time`` later.  None: run to
+        the time given to :meth:`run`.
     integration : Integration
     guide : bool
         Keep the truck on a straight line (lateral position and yaw locked,
@@ -254,8 +341,9 @@ class TruckModel:
 
     def __init__(self, spec: TruckSpec, contact, wheel_heights, *, x_front=0.0,
                  tow: TowRope | None = TowRope(), brake: BrakeTruck = BrakeTruck(),
-                 replay: Replay | None = None, integration: Integration = Integration(),
-                 guide=True, g=GRAVITY):
+                 replay: Replay | None = None, drive_off_time: float = 3.0,
+                 standstill: Standstill | None = Standstill(),
+                 integration: Integration = Integration(), guide=True, g=GRAVITY):
         if list(getattr(contact, "names", WHEEL_NAMES)) != list(WHEEL_NAMES):
             raise ValueError(f"contact wheels must be bound in the order {WHEEL_NAMES}, "
                              f"got {list(contact.names)}")
@@ -266,6 +354,8 @@ class TruckModel:
         self.tow = None if replay is not None else tow
         self.brake = brake
         self.replay = replay
+        self.drive_off_time = check_range("drive_off_time", drive_off_time, 0.0, 1e3, "s")
+        self.standstill = standstill
         self.integration = integration
         self.g = g
         self.guide = bool(guide)
@@ -431,13 +521,13 @@ class TruckModel:
             wheel_radius=[0.5 * spec.tire.diameter] * 4, **extra)
 
     # ----------------------------------------------------------------- running
-    def settings(self, end_time):
-        """Exudyn SimulationSettings for a run to ``end_time`` [s]."""
+    def settings(self, max_time):
+        """Exudyn SimulationSettings for a run of at most ``max_time`` [s]."""
         h = self.integration.step
         ss = exu.SimulationSettings()
         ti = ss.timeIntegration
-        ti.endTime = end_time
-        ti.numberOfSteps = max(1, int(round(end_time / h)))  # fixed step h
+        ti.endTime = max_time
+        ti.numberOfSteps = max(1, int(round(max_time / h)))  # fixed step h
         ti.adaptiveStep = False
         ti.verboseMode = 0
         ti.generalizedAlpha.spectralRadius = self.integration.spectral_radius
@@ -453,8 +543,14 @@ class TruckModel:
         ss.displayStatistics = False
         return ss
 
-    def run(self, end_time) -> SimulationLog:
-        """Integrate from 0 to ``end_time`` [s]; returns the log.
+    def run(self, max_time) -> SimulationLog:
+        """Run the test procedure (module docstring) for at most ``max_time`` [s].
+
+        The run ends ``standstill.hold_time`` after the truck stands still
+        with spinning front wheels (braking started; the binding stops the
+        solver from its pre-step), or at ``max_time``.  The log tells which:
+        ``stopped`` (standstill reached), ``standstill_time``,
+        ``brake_start_time`` and ``brake_start_distance`` (NaN if not reached).
 
         Raises
         ------
@@ -466,39 +562,60 @@ class TruckModel:
         if self._ran:
             raise RuntimeError("TruckModel.run may be called once; build a new model")
         self._ran = True
-        check_range("end_time", end_time, 0.0, 1e6, "s", low_open=True)
-        ss = self.settings(end_time)
-        n_steps = int(round(end_time / self.integration.step))
+        check_range("max_time", max_time, 0.0, 1e6, "s", low_open=True)
+        ss = self.settings(max_time)
+        n_steps = int(round(max_time / self.integration.step))
         self.binding = TerrainBinding(self.mbs, self.items, self.contact, self.driveline,
                                       self.integration.step, n_steps,
                                       self.integration.log_every, tow=self.tow,
                                       brake=self.brake, replay=self.replay,
                                       stabilise=self.integration.stabilise,
-                                      newton_slip=self.integration.newton_slip)
+                                      newton_slip=self.integration.newton_slip,
+                                      drive_off_time=self.drive_off_time,
+                                      standstill=self.standstill)
         self.binding.progress[0] = self._progress
         self.mbs.SetPreStepUserFunction(self.binding.pre_step)
+        # the solver object itself rather than mbs.SolveDynamic: the same
+        # generalized-alpha solver, without the banner SolveDynamic prints to
+        # stdout on failure, and with its convergence flags for the message
+        solver = exu.MainSolverImplicitSecondOrder()
         t0 = _time.perf_counter()
         try:
-            ok = self.mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
-        except Exception as err:  # Exudyn raises on Newton failure
+            ok = solver.SolveSystem(self.mbs, ss)
+        except Exception as err:  # e.g. a failing linear solve
             ok = False
             if not self.binding.message:
                 t = self.mbs.systemData.GetTime()
                 self.binding.message = (f"diverged at t = {t:.3f} s: solver failed "
-                                        f"({str(err).strip().splitlines()[-1][:200]})")
+                                        f"({_last_line(err)}); {self.binding.deepest_wheel()}")
         self.wall_time = _time.perf_counter() - t0
-        log = self.binding.log.trimmed()
         if not ok and not self.binding.message:
             t = self.mbs.systemData.GetTime()
-            self.binding.message = f"diverged at t = {t:.3f} s: solver did not converge"
+            why = ("Newton did not converge" if solver.conv.newtonSolutionDiverged
+                   or solver.conv.stepReductionFailed else "solver failed")
+            self.binding.message = (f"diverged at t = {t:.3f} s: {why} at step "
+                                    f"h = {self.integration.step:g} s; "
+                                    f"{self.binding.deepest_wheel()}")
+        log = self.binding.log.trimmed()
         if self.binding.message:
+            log.message = self.binding.message
             err = SimulationDiverged(self.binding.message)
             err.log = log           # what was recorded up to the divergence
             raise err
         return log
 
     @property
+    def model_time(self):
+        """Model time [s] reached by the last :meth:`run` (its end)."""
+        return self.mbs.systemData.GetTime()
+
+    @property
     def real_time_factor(self):
         """Model seconds per wall-clock second of the last :meth:`run`."""
         return self.mbs.systemData.GetTime() / self.wall_time
 
+
+def _last_line(err) -> str:
+    """The last non-empty line of an exception's text, at most 200 characters."""
+    lines = [ln.strip() for ln in str(err).splitlines() if ln.strip()]
+    return (lines[-1] if lines else type(err).__name__)[:200]

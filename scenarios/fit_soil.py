@@ -1,0 +1,450 @@
+"""``softsoil fit-soil``: soil parameters from plate-sinkage and shear records.
+
+Fits k and n (one plate width) or k_c, k_phi and n (two or more widths) of
+Bekker's pressure-sinkage law to plate tests, and c, phi and K of the
+Janosi-Hanamoto shear law to shear tests at two or more normal pressures
+(terrain.fitting), prints the values with their standard errors and the fit
+quality, and with ``--out DIR`` writes a soil TOML that the other commands read
+with ``--soil-file``.
+
+Records are CSV files, SI units in the column names, one header row; lines
+starting with ``#`` are comments, other columns are ignored:
+
+* plates: ``plate_width_m``, ``sinkage_m``, ``pressure_Pa``.  The width b is the
+  smaller side of a rectangular plate; for a round plate give its **radius**
+  (Bekker's equivalent width).  With one width, k holds for that width only.
+* shear: ``normal_pressure_Pa``, ``shear_displacement_m``, ``shear_stress_Pa``,
+  at two or more normal pressures (one alone cannot separate c from phi).
+
+Either record may be given alone (its fit is printed); ``--out`` needs both,
+because the soil TOML needs k, n, c, phi and K.  ``DIR`` is written whole or not
+at all: ``fit.json`` (the ``--json`` object), ``soil.toml`` (one
+``[soil.NAME]`` table; gamma is not fitted and keeps the Soil default),
+``plates.png`` and ``shear.png`` (data and fit).
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import re
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from scenarios import output
+
+#: Folder of the example records shipped with the project.
+DATA = Path(__file__).resolve().parent / "data"
+EXAMPLE_PLATES = DATA / "example_plates.csv"
+EXAMPLE_SHEAR = DATA / "example_shear.csv"
+
+#: JSON keys of the fitted parameters (SI); each also with ``_stderr``.
+PARAMETERS = ("k", "n", "kc", "kphi", "c", "phi", "K")
+_NAME = re.compile(r"^[A-Za-z0-9_-]+$")
+
+
+# -- records ------------------------------------------------------------------------
+
+def read_record(path, columns, what: str) -> dict:
+    """Read the named ``columns`` of a CSV record (``what``: "plate record" or
+    "shear record") as float arrays.
+
+    Raises ValueError naming the file and, where it applies, the line, column
+    and value: missing file, missing column, non-numeric, NaN or infinite cell,
+    a negative value (shear stress excepted: readings near j = 0 scatter about
+    zero), a plate width <= 0.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ValueError(f"{what} {str(path)!r} does not exist") from None
+    except IsADirectoryError:
+        raise ValueError(f"{what} {str(path)!r} is a folder, not a CSV file") from None
+    except UnicodeDecodeError:
+        raise ValueError(f"{what} {str(path)!r} is not a text (CSV) file") from None
+    numbered = [(i, ln) for i, ln in enumerate(text.splitlines(), start=1)
+                if ln.strip() and not ln.lstrip().startswith("#")]
+    if not numbered:
+        raise ValueError(f"{what} {path}: no header row (needs columns "
+                         f"{', '.join(columns)})")
+    rows = list(csv.reader(ln for _, ln in numbered))
+    header = [h.strip() for h in rows[0]]
+    missing = [c for c in columns if c not in header]
+    if missing:
+        raise ValueError(f"{what} {path}: missing column(s) {', '.join(missing)}; needs "
+                         f"{', '.join(columns)} (SI units), has {', '.join(header)}")
+    index = [header.index(c) for c in columns]
+    data = {c: [] for c in columns}
+    for (line, _), row in zip(numbered[1:], rows[1:]):
+        if len(row) != len(header):
+            raise ValueError(f"{what} {path}, line {line}: {len(row)} cells, the header "
+                             f"has {len(header)}")
+        for c, i in zip(columns, index):
+            cell = row[i].strip()
+            try:
+                v = float(cell)
+            except ValueError:
+                raise ValueError(f"{what} {path}, line {line}, column {c!r}: {cell!r} is "
+                                 f"not a number") from None
+            if not math.isfinite(v):
+                raise ValueError(f"{what} {path}, line {line}, column {c!r}: {cell!r} is "
+                                 f"not a finite number")
+            data[c].append(v)
+    for c in columns:
+        for (line, _), v in zip(numbered[1:], data[c]):
+            if c == "plate_width_m" and v <= 0:
+                raise ValueError(f"{what} {path}, line {line}, column {c!r}: {v!r} is "
+                                 f"outside the valid range (0, inf)")
+            if v < 0 and c != "shear_stress_Pa":
+                raise ValueError(f"{what} {path}, line {line}, column {c!r}: {v!r} is "
+                                 f"negative; valid range [0, inf)")
+    return {c: np.asarray(v, dtype=float) for c, v in data.items()}
+
+
+@dataclass(frozen=True)
+class FitRun:
+    """The records read (column -> array, SI) and the fits of one ``fit-soil`` run;
+    a record not given is None, and so is its fit."""
+
+    plates: str | None = None
+    shear: str | None = None
+    plate_record: dict | None = None
+    shear_record: dict | None = None
+    plate_fit: object = None  # terrain.fitting.SoilFit
+    shear_fit: object = None
+
+
+def fit_records(plates=None, shear=None) -> FitRun:
+    """Read the plate and/or shear record (paths) and fit them (terrain.fitting)."""
+    from terrain import fitting
+    run = {"plates": None if plates is None else str(plates),
+           "shear": None if shear is None else str(shear)}
+    if plates is not None:
+        r = read_record(plates, fitting.PLATE_COLUMNS, "plate record")
+        run["plate_record"] = r
+        run["plate_fit"] = fitting.fit_bekker(*(r[c] for c in fitting.PLATE_COLUMNS),
+                                              source=f"plate record {str(plates)!r}")
+    if shear is not None:
+        r = read_record(shear, fitting.SHEAR_COLUMNS, "shear record")
+        run["shear_record"] = r
+        run["shear_fit"] = fitting.fit_janosi(*(r[c] for c in fitting.SHEAR_COLUMNS),
+                                              source=f"shear record {str(shear)!r}")
+    return FitRun(**run)
+
+
+# -- results --------------------------------------------------------------------------
+
+def fit_summary(run: FitRun) -> dict:
+    """The JSON object: every key of PARAMETERS and ``<key>_stderr`` (SI; None
+    where not fitted), plus ``plate_fit`` / ``shear_fit`` with the fit quality
+    (None where that record was not given)."""
+    plate_fit, shear_fit, plates, shear = run.plate_fit, run.shear_fit, run.plates, run.shear
+    out = {}
+    for key in PARAMETERS:
+        fit = next((f for f in (plate_fit, shear_fit) if f is not None and key in f.names),
+                   None)
+        out[key] = fit[key] if fit else None
+        out[f"{key}_stderr"] = fit.stderr_of(key) if fit else None
+    out["plate_fit"] = None
+    if plate_fit is not None:
+        q = plate_fit.quality()
+        q["record"] = str(plates) if plates is not None else None
+        q["widths_m"] = list(plate_fit.groups)
+        q["k_width_m"] = plate_fit.groups[0] if plate_fit.model == "power_law" else None
+        out["plate_fit"] = q
+    out["shear_fit"] = None
+    if shear_fit is not None:
+        q = shear_fit.quality()
+        q["record"] = str(shear) if shear is not None else None
+        q["normal_pressures_Pa"] = list(shear_fit.groups)
+        out["shear_fit"] = q
+    return out
+
+
+def _pm(value, err, fmt=".4g"):
+    return f"{value:{fmt}} ± {err:.3g}"
+
+
+def format_fits(run: FitRun) -> str:
+    """Readable text of the fitted values, standard errors and fit quality."""
+    from terrain.fitting import UNITS
+    lines = []
+    for fit, record in ((run.plate_fit, run.plates), (run.shear_fit, run.shear)):
+        if fit is None:
+            continue
+        if fit.model == "power_law":
+            head = (f"plates {record}: p = k z^n at one plate width b = {fit.groups[0]:g} m "
+                    f"(k holds for this width only)")
+        elif fit.model == "bekker":
+            head = (f"plates {record}: Bekker p = (kc/b + kphi) z^n, widths "
+                    f"{', '.join(f'{b:g}' for b in fit.groups)} m")
+        else:
+            head = (f"shear {record}: Janosi-Hanamoto tau = (c + sigma tan phi)(1 - exp(-j/K)), "
+                    f"{len(fit.groups)} normal pressures "
+                    f"{', '.join(f'{s / 1e3:g}' for s in fit.groups)} kPa")
+        lines.append(head)
+        for name, v, e in zip(fit.names, fit.values, fit.stderr):
+            extra = f"  ({_pm(math.degrees(v), math.degrees(e))} deg)" if name == "phi" else ""
+            unit = UNITS[name]
+            lines.append(f"  {name:<5} = {_pm(v, e):<24} {unit if unit != '-' else ''}{extra}")
+        lines.append(f"  fit: R^2 = {fit.r_squared:.5f}, RMS residual {fit.rms_residual:.4g} Pa, "
+                     f"{fit.points} points, {fit.dof} degrees of freedom")
+    return "\n".join(lines)
+
+
+def fitted_soil(run: FitRun, name: str = "fitted", source: str = "softsoil fit-soil"):
+    """terrain.Soil from both fits, exactly as soil.toml holds it (kc + kphi with
+    width = terrain.soil.REFERENCE_WIDTH, or k of the single plate width; gamma
+    the Soil default); the Soil's checks name a non-physical fitted value."""
+    from terrain.soil import soil_from_mapping
+    return soil_from_mapping(name, soil_table(run, source))
+
+
+def soil_table(run: FitRun, source: str) -> dict:
+    """The ``[soil.NAME]`` table (SI keys of terrain.load_soils) of both fits."""
+    from terrain.soil import REFERENCE_WIDTH
+    plate_fit, shear_fit = run.plate_fit, run.shear_fit
+    if plate_fit is None or shear_fit is None:
+        raise ValueError("a soil TOML needs both the plate fit (k, n) and the shear fit "
+                         "(c, phi, K)")
+    p, s = plate_fit.parameters, shear_fit.parameters
+    table = {}
+    if plate_fit.model == "power_law":
+        table["k"] = p["k"]
+    else:
+        table.update(kc=p["kc"], kphi=p["kphi"], width=REFERENCE_WIDTH)
+    table.update(n=p["n"], c=s["c"], phi=s["phi"], K=s["K"], source=source)
+    return table
+
+
+_TOML_NOTES = {
+    "k": "N/m^(2+n), holds for the plate width {b:g} m only",
+    "kc": "N/m^(n+1)", "kphi": "N/m^(n+2)",
+    "width": "m: k = kc/width + kphi folded here; the model refolds at the tire width",
+    "n": "-", "c": "Pa", "phi": "rad ({deg:.3f} deg)", "K": "m",
+}
+
+
+def soil_toml(name: str, run: FitRun) -> str:
+    """Text of a soil TOML file (format of terrain.load_soils) with one
+    ``[soil.NAME]`` table, the standard errors and fit quality as comments.
+
+    Needs both fits; a non-physical fitted value (say c < 0 or n > 2) raises
+    the Soil's ValueError."""
+    plate_fit, shear_fit, plates, shear = run.plate_fit, run.shear_fit, run.plates, run.shear
+    if not _NAME.match(name):
+        raise ValueError(f"--name = {name!r} is not a valid soil name; use letters, "
+                         f"digits, '_' and '-'")
+    source = (f"fitted by softsoil fit-soil: plates {Path(plates).name} "
+              f"({plate_fit.model}), shear {Path(shear).name} (janosi)")
+    table = soil_table(run, source)
+    fitted_soil(run, name, source)  # refuse a non-physical soil
+    lines = [f"# soil fitted by softsoil fit-soil, SI units",
+             f"#   plates: {plates}",
+             f"#   shear:  {shear}"]
+    for fit in (plate_fit, shear_fit):
+        errs = ", ".join(f"{n} +/- {e:.3g}" for n, e in zip(fit.names, fit.stderr))
+        lines.append(f"#   {fit.model}: standard errors {errs}; R^2 = {fit.r_squared:.5f}, "
+                     f"RMS residual {fit.rms_residual:.4g} Pa, {fit.points} points")
+    lines += ["# gamma is not fitted: the Soil default (16 kN/m^3, assumed) applies.",
+              f"[soil.{name}]"]
+    for key, value in table.items():
+        if key == "source":
+            lines.append(f"source = {json.dumps(value)}")
+            continue
+        note = _TOML_NOTES[key].format(b=plate_fit.groups[0], deg=math.degrees(value))
+        lines.append(f"{key + ' = ' + repr(float(value)):<32} # {note}")
+    return "\n".join(lines) + "\n"
+
+
+# -- figures ----------------------------------------------------------------------------
+
+def _pyplot():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def plot_plates(record: dict, fit, path, title: str) -> None:
+    """Pressure against sinkage per plate width: the record (dots) and the fit (lines)."""
+    from terrain.fitting import PLATE_COLUMNS
+    plt = _pyplot()
+    b, z, p = (record[c] for c in PLATE_COLUMNS)
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for i, width in enumerate(fit.groups):
+        sel = b == width
+        color = f"C{i % 10}"
+        ax.plot(z[sel] * 100, p[sel] / 1e3, "o", ms=4, color=color,
+                label=f"record, b = {width * 100:g} cm")
+        zz = np.linspace(0.0, float(z[sel].max()), 200)
+        ax.plot(zz * 100, fit.predict(zz, width) / 1e3, "-", color=color,
+                label=f"fit, b = {width * 100:g} cm")
+    ax.set_xlabel("sinkage z [cm]")
+    ax.set_ylabel("pressure p [kPa]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_shear(record: dict, fit, path, title: str) -> None:
+    """Shear stress against displacement per normal pressure: record and fit."""
+    from terrain.fitting import SHEAR_COLUMNS
+    plt = _pyplot()
+    sigma, j, tau = (record[c] for c in SHEAR_COLUMNS)
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for i, s in enumerate(fit.groups):
+        sel = sigma == s
+        color = f"C{i % 10}"
+        ax.plot(j[sel] * 100, tau[sel] / 1e3, "o", ms=4, color=color,
+                label=f"record, σ = {s / 1e3:g} kPa")
+        jj = np.linspace(0.0, float(j[sel].max()), 200)
+        ax.plot(jj * 100, fit.predict(jj, s) / 1e3, "-", color=color,
+                label=f"fit, σ = {s / 1e3:g} kPa")
+    ax.set_xlabel("shear displacement j [cm]")
+    ax.set_ylabel("shear stress τ [kPa]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _title(fit) -> str:
+    p = fit.parameters
+    if fit.model == "power_law":
+        return f"p = k z^n: k = {p['k']:.4g} N/m^(2+n), n = {p['n']:.3f}, R² = {fit.r_squared:.4f}"
+    if fit.model == "bekker":
+        return (f"p = (kc/b + kphi) z^n: kc = {p['kc']:.4g}, kphi = {p['kphi']:.4g}, "
+                f"n = {p['n']:.3f}, R² = {fit.r_squared:.4f}")
+    return (f"τ = (c + σ tan φ)(1 − e^(−j/K)): c = {p['c'] / 1e3:.3g} kPa, "
+            f"φ = {math.degrees(p['phi']):.2f}°, K = {p['K'] * 100:.3g} cm, "
+            f"R² = {fit.r_squared:.4f}")
+
+
+def write_fit(out_dir, name: str, run: FitRun) -> dict:
+    """Write fit.json, soil.toml, plates.png and shear.png of ``run`` (both records
+    fitted) into ``out_dir``, whole or not at all; returns the fit.json object.
+    Every check runs before anything is written."""
+    summary = fit_summary(run)
+    toml = soil_toml(name, run)
+    with output.atomic_directory(out_dir) as tmp:
+        output.write_json(tmp / "fit.json", summary)
+        (tmp / "soil.toml").write_text(toml, encoding="utf-8")
+        plot_plates(run.plate_record, run.plate_fit, tmp / "plates.png", _title(run.plate_fit))
+        plot_shear(run.shear_record, run.shear_fit, tmp / "shear.png", _title(run.shear_fit))
+    return summary
+
+
+# -- example records -----------------------------------------------------------------------
+
+#: Known parameters of the example records: Wong's LLL sandy loam (15 % moisture),
+#: Theory of Ground Vehicles, 4th ed. (2008), Tab. 2.3, with K = 2.5 cm as assumed
+#: for it in terrain.SOILS; plates 5 and 20 cm wide, shear at 10, 30 and 60 kPa.
+EXAMPLE = {"kc": 5.27e3, "kphi": 1515.04e3, "n": 0.7, "c": 1.72e3,
+           "phi": math.radians(29.0), "K": 0.025, "widths": (0.05, 0.20),
+           "normal_pressures": (10e3, 30e3, 60e3), "noise": 0.01, "seed": 1}
+
+
+def _write_example(path: Path, columns: dict, known: str, how: str) -> None:
+    names = list(columns)
+    lines = [f"# made by softsoil from known parameters ({known}) with noise; not measured data",
+             f"# {how}", ",".join(names)]
+    for row in zip(*(columns[n] for n in names)):
+        lines.append(",".join(f"{float(v):.6g}" for v in row))
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
+def write_example_records(folder=DATA) -> tuple[Path, Path]:
+    """Write example_plates.csv and example_shear.csv into ``folder`` from the
+    known parameters :data:`EXAMPLE` plus seeded Gaussian noise (not measured data)."""
+    from terrain import fitting
+    e = EXAMPLE
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    plates = fitting.synthetic_plate_record(e["widths"], e["kc"], e["kphi"], e["n"],
+                                            np.linspace(0.005, 0.10, 20), e["noise"], e["seed"])
+    shear = fitting.synthetic_shear_record(e["normal_pressures"], e["c"], e["phi"], e["K"],
+                                           np.linspace(0.002, 0.12, 25), e["noise"], e["seed"])
+    soil = "Wong 2008 Tab. 2.3 LLL sandy loam, 15 % moisture"
+    gen = (f"scenarios.fit_soil.write_example_records: terrain.fitting.synthetic_"
+           f"{{}}_record, Gaussian noise sd = {e['noise'] * 100:g} % of the record's largest "
+           f"{{}}, seed {e['seed']}")
+    _write_example(folder / EXAMPLE_PLATES.name, plates,
+                   f"{soil}: kc = {e['kc']:g} N/m^1.7, kphi = {e['kphi']:g} N/m^2.7, "
+                   f"n = {e['n']:g}; plate widths "
+                   f"{', '.join(f'{b:g}' for b in e['widths'])} m",
+                   gen.format("plate", "pressure"))
+    _write_example(folder / EXAMPLE_SHEAR.name, shear,
+                   f"{soil}: c = {e['c']:g} Pa, phi = 29 deg, K = {e['K']:g} m (K assumed as "
+                   f"in terrain.SOILS); normal pressures "
+                   f"{', '.join(f'{s:g}' for s in e['normal_pressures'])} Pa",
+                   gen.format("shear", "shear strength"))
+    return folder / EXAMPLE_PLATES.name, folder / EXAMPLE_SHEAR.name
+
+
+# -- command line ------------------------------------------------------------------------------
+
+def add_parser(sub) -> None:
+    """Register ``softsoil fit-soil``."""
+    p = sub.add_parser(
+        "fit-soil", help="fit soil parameters to plate-sinkage and shear records",
+        description="Fit k, n (one plate width) or kc, kphi, n (two or more widths) to "
+                    "plate-sinkage records and c, phi, K to shear records; print them with "
+                    "standard errors and fit quality; with --out write fit.json, soil.toml "
+                    "(for --soil-file), plates.png and shear.png.  Round plates: give the "
+                    "radius as plate_width_m.",
+        epilog=f"example: softsoil fit-soil --plates {EXAMPLE_PLATES} --shear "
+               f"{EXAMPLE_SHEAR} --out out/fit")
+    p.add_argument("--plates", metavar="CSV", help="plate-sinkage record CSV (plate_width_m, sinkage_m, "
+                                    "pressure_Pa)")
+    p.add_argument("--shear", metavar="CSV", help="shear record CSV (normal_pressure_Pa, "
+                                   "shear_displacement_m, shear_stress_Pa)")
+    p.add_argument("--out", metavar="DIR", help="output folder (replaced whole); needs both records")
+    p.add_argument("--name", default="fitted", metavar="NAME", help="soil name in soil.toml (default fitted)")
+    p.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
+    p.set_defaults(run=run_command)
+
+
+def run_command(args) -> int:
+    """``softsoil fit-soil``: fit, print, and with --out write the outputs."""
+    if args.plates is None and args.shear is None:
+        raise ValueError("give --plates CSV, --shear CSV or both")
+    if args.out is not None and (args.plates is None or args.shear is None):
+        given, absent = ("--plates", "--shear") if args.plates else ("--shear", "--plates")
+        raise ValueError(f"--out writes a complete soil TOML (k, n, c, phi, K) and needs both "
+                         f"--plates and --shear; only {given} was given (add {absent}, or "
+                         f"leave out --out to print the fit)")
+    if not _NAME.match(args.name):
+        raise ValueError(f"--name = {args.name!r} is not a valid soil name; use letters, "
+                         f"digits, '_' and '-'")
+    run = fit_records(args.plates, args.shear)
+    summary = write_fit(args.out, args.name, run) if args.out is not None else fit_summary(run)
+    if args.json:
+        print(json.dumps(summary))
+        return 0
+    print(format_fits(run))
+    if args.out is not None:
+        soil_file = Path(args.out) / "soil.toml"
+        print(f"wrote {args.out}: fit.json, soil.toml, plates.png, shear.png\n"
+              f"use: softsoil steady --soil-file {soil_file} --soil {args.name} "
+              f"--pressure 2.5 --load 30000")
+    return 0
+
+
+def main(argv=None) -> int:
+    """``python -m scenarios.fit_soil``: the same as ``softsoil fit-soil``."""
+    from scenarios.cli import main as cli_main
+    return cli_main(["fit-soil", *(sys.argv[1:] if argv is None else argv)])
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,394 @@
+"""The inflation-pressure study: the paper's comparison, reproduced side by side.
+
+For each soil x inflation pressure the towrope test is run in the time domain
+(scenarios.tow_test) and as the vehicle steady state at full slip
+(vehicle.steady_state), in parallel through one executor (all cores, or a Dask
+cluster).  Each finished run is kept in ``DIR/runs/`` so that an interrupted
+study resumes where it stopped; the study's own files are written at the end:
+
+* ``study.csv``: one row per soil x pressure x method, forces in N, ruts in m,
+  and U, R, T in % of that soil's reference (first) pressure (``*_pct``);
+* ``study_<soil>.png``: the paper's figure, U as the bar, split into R (dark,
+  bottom) and T (light, top), percentages on the bars;
+* ``statements.md``: the paper's statements checked one by one.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from scenarios import output
+from scenarios.executor import make_executor
+from scenarios.progress import ProgressBar
+
+BAR = 1e5
+METHODS = ("time_domain", "steady_state")
+FORCES = ("circumferential_force_N", "rolling_resistance_N", "traction_N")
+COLUMNS = ("soil", "inflation_bar", "method", *FORCES, "rut_depth_front_m",
+           "rut_depth_rear_m", *(f.replace("_N", "_pct") for f in FORCES))
+
+
+@dataclass(frozen=True)
+class Case:
+    """One run of the study: soil, pressure [bar], method, and the settings."""
+
+    soil_name: str
+    inflation_bar: float
+    method: str
+    settings: object  # scenarios.tow_test.TowTestSettings
+
+    @property
+    def key(self) -> str:
+        """Folder name of the run, e.g. ``loam_7.5bar_time_domain``."""
+        return f"{self.soil_name}_{self.inflation_bar:g}bar_{self.method}"
+
+
+def steady_row(settings) -> dict:
+    """The vehicle steady state at full slip (U, R, T) and the ruts of the truck
+    driving on (no pull: static axle loads, rear wheels in the front ruts)."""
+    import terrain
+    from vehicle.steady_state import solve_vehicle
+    v = solve_vehicle(settings.truck, settings.soil, settings.inflation, slip=1.0)
+    loads = settings.truck.static_wheel_loads()
+    tire = settings.truck.tire
+    front = terrain.solve_wheel(settings.soil, tire, loads[0], settings.inflation, 0.0)
+    rear = terrain.solve_wheel(settings.soil, tire, loads[2], settings.inflation, 0.0,
+                               rut_depth=front.rut_depth)
+    return {"circumferential_force_N": float(v.circumferential_force),
+            "rolling_resistance_N": float(v.rolling_resistance),
+            "traction_N": float(v.traction),
+            "rut_depth_front_m": float(front.rut_depth),
+            "rut_depth_rear_m": float(rear.rut_depth)}
+
+
+def run_case(job) -> dict:
+    """Run one case into ``runs/<key>`` (atomically) and return its row.
+
+    ``job`` is ``(case, runs_dir)``; top-level so that it pickles for the
+    process pool and Dask."""
+    case, runs_dir = job
+    folder = Path(runs_dir) / case.key
+    if case.method == "time_domain":
+        from scenarios import tow_test
+        run = tow_test.run_tow_test(case.settings, progress=False)
+        tow_test.write_tow_test(run, folder)
+        s = run.summary
+        row = {k: s[k] for k in ("circumferential_force_N", "rolling_resistance_N",
+                                 "traction_N", "rut_depth_front_m", "rut_depth_rear_m")}
+        row.update(stopped=s["stopped"], wall_time_s=s["wall_time_s"])
+    else:
+        row = steady_row(case.settings)
+        with output.atomic_directory(folder) as tmp:
+            output.write_json(tmp / "summary.json", row)
+    row.update(soil=case.soil_name, inflation_bar=case.inflation_bar, method=case.method)
+    return row
+
+
+def finished_row(case: Case, runs_dir: Path) -> dict | None:
+    """The row of a run finished earlier (for --resume), or None."""
+    f = runs_dir / case.key / "summary.json"
+    if not f.exists():
+        return None
+    s = json.loads(f.read_text())
+    row = {k: s[k] for k in ("circumferential_force_N", "rolling_resistance_N", "traction_N",
+                             "rut_depth_front_m", "rut_depth_rear_m")}
+    if "stopped" in s:
+        row.update(stopped=s["stopped"], wall_time_s=s["wall_time_s"])
+    row.update(soil=case.soil_name, inflation_bar=case.inflation_bar, method=case.method)
+    return row
+
+
+def add_percentages(rows: list[dict], reference_bar: float) -> list[dict]:
+    """U, R, T of each row in % of the same soil's and method's reference pressure."""
+    ref = {(r["soil"], r["method"]): r for r in rows if r["inflation_bar"] == reference_bar}
+    for r in rows:
+        base = ref.get((r["soil"], r["method"]))
+        for f in FORCES:
+            r[f.replace("_N", "_pct")] = (100.0 * (r[f] / base[f]) if base and base[f]
+                                          else math.nan)
+    return rows
+
+
+def read_measured(path) -> list[dict]:
+    """Measured rows (CSV with the study's columns, method = experiment)."""
+    path = Path(path)
+    if not path.exists():
+        raise ValueError(f"--measured file {str(path)!r} does not exist")
+    with open(path, newline="") as f:
+        reader = csv.DictReader(row for row in f if not row.lstrip().startswith("#"))
+        need = {"soil", "inflation_bar", "method", *FORCES}
+        missing = need - set(reader.fieldnames or [])
+        if missing:
+            raise ValueError(f"--measured file {path}: missing column(s) "
+                             f"{', '.join(sorted(missing))}")
+        rows = []
+        for i, r in enumerate(reader, start=2):
+            if r["method"] != "experiment":
+                raise ValueError(f"--measured file {path}, row {i}: method = {r['method']!r}, "
+                                 f"must be 'experiment'")
+            out = {"soil": r["soil"], "method": "experiment"}
+            for key in ("inflation_bar", *FORCES, "rut_depth_front_m", "rut_depth_rear_m"):
+                cell = r.get(key, "")
+                if cell in ("", None):
+                    out[key] = math.nan
+                    continue
+                try:
+                    out[key] = float(cell)
+                except ValueError:
+                    raise ValueError(f"--measured file {path}, row {i}, column {key!r}: "
+                                     f"{cell!r} is not a number") from None
+            if not all(math.isfinite(out[k]) for k in ("inflation_bar", *FORCES)):
+                raise ValueError(f"--measured file {path}, row {i}: inflation_bar, U, R "
+                                 f"and T must be numbers")
+            rows.append(out)
+    return rows
+
+
+def build_cases(soils: dict, pressures_bar, truck, settings_factory) -> list[Case]:
+    """Cases for every soil x pressure x method (time domain first: the slow ones)."""
+    cases = []
+    for method in METHODS:
+        for name, soil in soils.items():
+            for p in pressures_bar:
+                cases.append(Case(name, float(p), method, settings_factory(name, soil, p)))
+    return cases
+
+
+def run_study(cases: list[Case], out_dir, executor, resume: bool = False,
+              progress: bool | None = None) -> list[dict]:
+    """Run every case (those already in ``out_dir/runs`` are reused with ``resume``);
+    returns the rows, sorted by soil, method, pressure (highest first)."""
+    runs = Path(out_dir) / "runs"
+    runs.mkdir(parents=True, exist_ok=True)
+    rows, todo = [], []
+    for case in cases:
+        row = finished_row(case, runs) if resume else None
+        (rows.append(row) if row else todo.append(case))
+    bar = ProgressBar(len(cases), label="pressure study", enabled=progress)
+    bar.update(len(rows))
+    for _, row in executor.map(run_case, [(c, str(runs)) for c in todo]):
+        rows.append(row)
+        bar.update(len(rows))
+    bar.close()
+    order = {m: i for i, m in enumerate((*METHODS, "experiment"))}
+    rows.sort(key=lambda r: (r["soil"], order[r["method"]], -r["inflation_bar"]))
+    return rows
+
+
+# -- the paper's statements -------------------------------------------------------
+
+def _series(rows, soil, method, key):
+    sel = sorted((r for r in rows if r["soil"] == soil and r["method"] == method),
+                 key=lambda r: -r["inflation_bar"])
+    return [r["inflation_bar"] for r in sel], [r[key] for r in sel]
+
+
+def _change(rows, soil, method, key):
+    """% change of key from the highest to the lowest pressure."""
+    p, v = _series(rows, soil, method, key)
+    return 100.0 * (v[-1] / v[0] - 1.0) if len(v) >= 2 and v[0] else math.nan
+
+
+def statements(rows: list[dict]) -> list[dict]:
+    """The paper's statements (MODEL.md, last section), each with its numbers and
+    whether it holds, per method."""
+    out = []
+    soils = sorted({r["soil"] for r in rows})
+    methods = [m for m in (*METHODS, "experiment") if any(r["method"] == m for r in rows)]
+    for method in methods:
+        for soil in soils:
+            p, U = _series(rows, soil, method, "circumferential_force_N")
+            _, R = _series(rows, soil, method, "rolling_resistance_N")
+            _, T = _series(rows, soil, method, "traction_N")
+            if len(p) < 2:
+                continue
+            holds = (all(b > a for a, b in zip(U, U[1:])) and all(b < a for a, b in zip(R, R[1:]))
+                     and all(b > a for a, b in zip(T, T[1:])))
+            out.append({
+                "statement": f"{soil}: lower pressure raises U and T and lowers R",
+                "method": method,
+                "numbers": (f"p = {', '.join(f'{x:g}' for x in p)} bar: U = "
+                            f"{', '.join(f'{x / 1e3:.2f}' for x in U)} kN; R = "
+                            f"{', '.join(f'{x / 1e3:.2f}' for x in R)} kN; T = "
+                            f"{', '.join(f'{x / 1e3:.2f}' for x in T)} kN"),
+                "holds": holds})
+        if "loam" in soils:
+            dR = _change(rows, "loam", method, "rolling_resistance_N")
+            out.append({"statement": "loam: R falls by 8 % (ORIS) / 14 % (experiment) from "
+                                     "7.5 to 1.5 bar", "method": method,
+                        "numbers": f"R changes by {dR:+.1f} %",
+                        "holds": bool(abs(dR + 8.0) <= 3.0 or abs(dR + 14.0) <= 3.0)})
+        if {"loam", "sand"} <= set(soils):
+            for key, word, sign in (("circumferential_force_N", "rise of U", 1),
+                                    ("rolling_resistance_N", "fall of R", -1),
+                                    ("traction_N", "rise of T", 1)):
+                loam, sand = (_change(rows, s, method, key) for s in ("loam", "sand"))
+                out.append({"statement": f"the {word} is smaller on sand than on loam",
+                            "method": method,
+                            "numbers": f"loam {loam:+.1f} %, sand {sand:+.1f} %",
+                            "holds": bool(sign * sand < sign * loam and sign * sand > 0)})
+    exp = [r for r in rows if r["method"] == "experiment"]
+    if exp:
+        for r in exp:
+            sim = [s for s in rows if s["method"] == "time_domain" and s["soil"] == r["soil"]
+                   and s["inflation_bar"] == r["inflation_bar"]]
+            if not sim:
+                continue
+            s = sim[0]
+            dU = 100.0 * (s["circumferential_force_N"] / r["circumferential_force_N"] - 1.0)
+            out.append({"statement": f"{r['soil']} {r['inflation_bar']:g} bar: U about the same "
+                                     f"in simulation and experiment (within 10 %), R larger "
+                                     f"in the experiment", "method": "time_domain vs experiment",
+                        "numbers": f"U sim/exp {dU:+.1f} %, R sim "
+                                   f"{s['rolling_resistance_N'] / 1e3:.2f} kN, exp "
+                                   f"{r['rolling_resistance_N'] / 1e3:.2f} kN",
+                        "holds": bool(abs(dU) <= 10.0 and r["rolling_resistance_N"]
+                                      > s["rolling_resistance_N"])})
+    else:
+        out.append({"statement": "U about the same in simulation and experiment; R larger "
+                                 "in the experiment", "method": "-",
+                    "numbers": "no measured values given (--measured)", "holds": None})
+    return out
+
+
+def statements_markdown(items: list[dict]) -> str:
+    """statements.md: a table of statement, method, numbers, verdict."""
+    lines = ["# The paper's statements, checked", "",
+             "| statement | method | numbers | holds |", "|---|---|---|---|"]
+    for s in items:
+        verdict = "not checked" if s["holds"] is None else ("yes" if s["holds"] else "**no**")
+        lines.append(f"| {s['statement']} | {s['method']} | {s['numbers']} | {verdict} |")
+    return "\n".join(lines) + "\n"
+
+
+# -- the figure -------------------------------------------------------------------
+
+def study_figure(rows: list[dict], soil: str, path) -> None:
+    """The paper's figure for one soil: bars of U split into R (dark, bottom) and
+    T (light, top), grouped by pressure, one bar per method, % of 7.5 bar on them."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    sel = [r for r in rows if r["soil"] == soil]
+    pressures = sorted({r["inflation_bar"] for r in sel}, reverse=True)
+    methods = [m for m in (*METHODS, "experiment") if any(r["method"] == m for r in sel)]
+    colours = {"time_domain": ("#1f4e79", "#9dc3e6"), "steady_state": ("#385723", "#a9d18e"),
+               "experiment": ("#7f3f00", "#f4b183")}
+    width = 0.8 / len(methods)
+    fig, ax = plt.subplots(figsize=(2.2 + 2.2 * len(pressures), 5))
+    for j, method in enumerate(methods):
+        for i, p in enumerate(pressures):
+            r = next((r for r in sel if r["method"] == method and r["inflation_bar"] == p), None)
+            if r is None:
+                continue
+            x = i + (j - (len(methods) - 1) / 2) * width
+            R, T = r["rolling_resistance_N"] / 1e3, r["traction_N"] / 1e3
+            dark, light = colours[method]
+            ax.bar(x, R, width * 0.95, color=dark, label=f"R, {method}" if i == 0 else None)
+            ax.bar(x, T, width * 0.95, bottom=R, color=light,
+                   label=f"T, {method}" if i == 0 else None)
+            for value, y, key in ((R, R / 2, "rolling_resistance_pct"),
+                                  (T, R + T / 2, "traction_pct")):
+                ax.text(x, y, f"{r[key]:.0f} %", ha="center", va="center", fontsize=7,
+                        color="white" if key.startswith("rolling") else "black")
+            ax.text(x, R + T, f"U {r['circumferential_force_pct']:.0f} %", ha="center",
+                    va="bottom", fontsize=7)
+    ax.set_xticks(range(len(pressures)), [f"{p:g} bar" for p in pressures])
+    ax.set_ylabel("force [kN]  (bar = U, dark = R, light = T)")
+    ax.set_title(f"{soil}: circumferential force U = R + T, % of {pressures[0]:g} bar")
+    ax.set_ylim(0, 1.12 * max(r["circumferential_force_N"] for r in sel) / 1e3)
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.08),
+              ncol=2 * len(methods), frameon=False)
+    ax.grid(True, axis="y", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def write_study(rows: list[dict], out_dir) -> None:
+    """study.csv, study_<soil>.png and statements.md (each replaced atomically)."""
+    out_dir = Path(out_dir)
+    for r in rows:
+        for k in COLUMNS[3:]:
+            if not (isinstance(r.get(k), float) and math.isfinite(r[k])) and \
+                    r["method"] != "experiment":
+                raise ValueError(f"study row {r['soil']} {r['inflation_bar']} bar "
+                                 f"{r['method']}: {k} = {r.get(k)!r} is not finite")
+    files = {}
+    csv_path = out_dir / ".study.csv.tmp"
+    with open(csv_path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(COLUMNS)
+        for r in rows:
+            w.writerow([r[k] if not isinstance(r[k], float) else repr(r[k]) for k in COLUMNS])
+    files[csv_path] = out_dir / "study.csv"
+    for soil in sorted({r["soil"] for r in rows}):
+        tmp = out_dir / f".study_{soil}.tmp.png"
+        study_figure(rows, soil, tmp)
+        files[tmp] = out_dir / f"study_{soil}.png"
+    tmp = out_dir / ".statements.md.tmp"
+    tmp.write_text(statements_markdown(statements(rows)))
+    files[tmp] = out_dir / "statements.md"
+    for src, dst in files.items():
+        os.replace(src, dst)
+
+
+# -- command line -----------------------------------------------------------------
+
+def add_parser(sub) -> None:
+    """Register ``softsoil pressure-study``."""
+    p = sub.add_parser("pressure-study", help="both soils x 7.5/2.5/1.5 bar, time domain and "
+                                              "steady state, the paper's figure",
+                       description=__doc__.split("\n\n")[1])
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--soils", nargs="+", default=["loam", "sand"], help="soil names")
+    p.add_argument("--soil-file", help="TOML file with [soil.NAME] tables in SI units")
+    p.add_argument("--pressures", nargs="+", type=float, default=[7.5, 2.5, 1.5],
+                   help="inflation pressures [bar]; the first is the 100 %% reference")
+    p.add_argument("--truck-file", help="truck TOML (default: the MAN 451)")
+    p.add_argument("--measured", help="CSV of measured rows (study columns, method=experiment)")
+    p.add_argument("--workers", type=int, help="worker processes (default: all cores)")
+    p.add_argument("--dask", metavar="ADDRESS", help="run on this Dask scheduler instead")
+    p.add_argument("--resume", action="store_true", help="reuse the finished runs in OUT/runs")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(run=run_command)
+
+
+def run_command(args) -> int:
+    """``softsoil pressure-study``."""
+    from scenarios.cli import check_pressure_bar, resolve_soils
+    from scenarios.tow_test import TowTestSettings
+    from vehicle.spec import MAN_451, TruckSpec
+
+    truck = TruckSpec.from_toml(args.truck_file) if args.truck_file else MAN_451
+    soils = resolve_soils(args.soils, args.soil_file)
+    pressures = [check_pressure_bar(p, truck.tire, "--pressures") / BAR for p in args.pressures]
+    if len(set(pressures)) != len(pressures):
+        raise ValueError(f"--pressures = {args.pressures} repeats a pressure")
+    measured = read_measured(args.measured) if args.measured else []
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers = {args.workers} is outside the valid range [1, 1024]")
+    executor = make_executor(args.workers, args.dask)
+    cases = build_cases(soils, pressures, truck,
+                        lambda name, soil, p: TowTestSettings(soil=soil, inflation=p * BAR,
+                                                              truck=truck, soil_name=name))
+    rows = run_study(cases, args.out, executor, resume=args.resume,
+                     progress=False if args.no_progress else None)
+    rows = add_percentages(rows + measured, pressures[0])
+    write_study(rows, args.out)
+    for r in rows:
+        print(f"{r['soil']:<6} {r['inflation_bar']:4g} bar {r['method']:<13} "
+              f"U {r['circumferential_force_N'] / 1e3:6.2f} kN ({r['circumferential_force_pct']:5.1f} %)  "
+              f"R {r['rolling_resistance_N'] / 1e3:6.2f} kN ({r['rolling_resistance_pct']:5.1f} %)  "
+              f"T {r['traction_N'] / 1e3:6.2f} kN ({r['traction_pct']:5.1f} %)")
+    print(f"-> {args.out}/study.csv, statements.md, study_<soil>.png")
+    return 0

@@ -1,0 +1,278 @@
+"""The tow test in the time domain: the truck on the paper's soft soil.
+
+Every expected number comes from an independent part of the code (the truck
+spec's lever rule, the steady-state wheel ``terrain.solve_wheel``, the vehicle
+steady state ``vehicle.steady_state.solve_vehicle``), never from an earlier
+run.  Runs are shared through module-scoped fixtures (about 10 s in all).
+"""
+import dataclasses
+import json
+import math
+
+import numpy as np
+import pytest
+
+import terrain
+from scenarios import cli
+from scenarios.tow_test import TowTestSettings, build_model, run_tow_test
+from vehicle.binding import SimulationDiverged
+from vehicle.model import Integration, Replay, TruckModel, static_wheel_heights, wheel_setups
+from vehicle.spec import GRAVITY, MAN_451
+from vehicle.steady_state import solve_vehicle
+
+LOAM = terrain.SOILS["loam"]
+TIRE = MAN_451.tire
+FRONT = [0, 1]
+REAR = [2, 3]
+
+
+def soft_soil_truck(soil, inflation, spec=MAN_451, **kwargs):
+    """A TruckModel on terrain.SoftSoil at its static equilibrium (front axle at x = 0)."""
+    setups = wheel_setups(spec, inflation)
+    ground = terrain.SoftSoil(soil, x_min=-spec.wheelbase - 10.0, x_max=200.0)
+    contact = ground.bind(setups)
+    z = static_wheel_heights(spec, lambda i, f: ground.static_penetration(setups[i], f))
+    kwargs.setdefault("tow", None)
+    return TruckModel(spec, contact, z, **kwargs)
+
+
+# ------------------------------------------------------------------- fixtures
+@pytest.fixture(scope="module")
+def at_rest():
+    """Loam, 2.5 bar, engine without torque (no drive), 1 s at rest."""
+    spec = dataclasses.replace(MAN_451, driveline=dataclasses.replace(MAN_451.driveline,
+                                                                      max_torque=1e-9))
+    model = soft_soil_truck(LOAM, 2.5e5, spec, integration=Integration(step=5e-3,
+                                                                       log_every=1))
+    return model.run(1.0)
+
+
+@pytest.fixture(scope="module")
+def constant_slip():
+    """Replay: constant v = 1 m/s and a front spin for slip 0.3 on fresh loam, 2.5 bar."""
+    p, v, s = 2.5e5, 1.0, 0.3
+    front = terrain.solve_wheel(LOAM, TIRE, MAN_451.static_wheel_loads()[0], p, s)
+    omega = v / ((1.0 - s) * float(front.effective_radius))
+    replay = Replay(time=np.array([0.0, 10.0]), speed=np.array([v, v]),
+                    front_spin=np.array([omega, omega]))
+    settings = TowTestSettings(soil=LOAM, inflation=p,
+                               integration=Integration(step=5e-3, log_every=1))
+    model, _ = build_model(settings, replay=replay)
+    return model.run(4.0)
+
+
+@pytest.fixture(scope="module")
+def default_run():
+    """The default tow test: loam, 7.5 bar."""
+    settings = TowTestSettings(soil=LOAM, inflation=7.5e5, soil_name="loam")
+    return settings, run_tow_test(settings, progress=False)
+
+
+# --------------------------------------------------------- static equilibrium
+def test_static_equilibrium_on_soft_soil(at_rest):
+    log = at_rest
+    last = log.time > log.time[-1] - 0.1
+    loads = log.normal[last].mean(axis=0)
+    weight = MAN_451.total_mass * GRAVITY
+    assert loads.sum() == pytest.approx(weight, rel=5e-3)
+    expected = MAN_451.static_wheel_loads(GRAVITY)
+    for got, want in zip(loads, expected):
+        assert got == pytest.approx(want, rel=1e-2)
+    sinkage = log.sinkage[last].mean(axis=0)
+    for i in range(4):
+        steady = terrain.solve_wheel(LOAM, TIRE, float(loads[i]), 2.5e5, 0.0)
+        assert sinkage[i] == pytest.approx(float(steady.sinkage), rel=1e-2)
+    assert abs(log.distance[-1]) < 1e-3           # nothing drives it
+    assert np.abs(log.drive_torque).max() < 1e-3
+
+
+# ------------------------------------------------ constant speed and slip
+def test_constant_slip_forces_equal_the_steady_state(constant_slip):
+    log = constant_slip
+    last = log.time > log.time[-1] - 0.5
+    assert log.speed[last].mean() == pytest.approx(1.0, abs=5e-3)
+    for i in FRONT:
+        load = float(log.normal[last, i].mean())
+        slip = float(log.slip[last, i].mean())
+        assert slip == pytest.approx(0.3, abs=0.02)
+        steady = terrain.solve_wheel(LOAM, TIRE, load, 2.5e5, slip)
+        assert log.circumferential[last, i].mean() == pytest.approx(
+            float(steady.circumferential_force), rel=2e-2)
+        assert log.rolling_resistance[last, i].mean() == pytest.approx(
+            float(steady.rolling_resistance), rel=2e-2)
+        # normal force law: the penetration that carries this load in the
+        # steady state is the one in the time domain
+        penetration = 0.5 * TIRE.diameter - log.height[last, i].mean()
+        assert penetration == pytest.approx(float(steady.sinkage + steady.deflection),
+                                            rel=2e-2)
+        assert log.sinkage[last, i].mean() == pytest.approx(float(steady.sinkage), rel=2e-2)
+
+
+# ------------------------------------------------------- locked differential
+def test_locked_differential_and_free_rear_wheels_on_soft_soil(default_run):
+    log = default_run[1].log
+    w_fl, w_fr = log["omega_FL"], log["omega_FR"]
+    spinning = np.abs(w_fl) > 1e-3
+    assert spinning.sum() > 0.9 * w_fl.size
+    assert np.all(np.abs(w_fl - w_fr)[spinning] <= 1e-6 * np.abs(w_fl[spinning]))
+    # rear wheels: no drive torque, so they roll at the truck's speed (slip ~ 0)
+    moving = log["speed"] > 0.2
+    for w in ("RL", "RR"):
+        slip = log[f"slip_{w}"][moving]
+        assert np.abs(slip).max() < 0.03              # a transient into the front rut
+        assert np.mean(np.abs(slip)) < 1e-3
+        rolling = log[f"omega_{w}"][moving] * log[f"effective_radius_{w}"][moving]
+        assert np.median(np.abs(rolling / log["speed"][moving] - 1.0)) < 1e-3
+    # the front wheels do slip while driving
+    assert np.median(log["slip_front"][moving]) > 0.05
+
+
+# -------------------------------------------------------- the default test
+def test_default_tow_test_ends_at_standstill_with_spinning_wheels(default_run):
+    settings, run = default_run
+    s = run.summary
+    assert s["stopped"] is True
+    assert s["final_slip_front"] > 0.9
+    assert s["final_speed_m_s"] < settings.standstill_speed
+    # it ran hold_time beyond the standstill, far below the maximum time
+    assert s["model_time_s"] == pytest.approx(s["standstill_time_s"] + settings.hold_time,
+                                              abs=2 * settings.integration.step)
+    assert s["model_time_s"] < settings.max_time
+    assert s["brake_start_time_s"] < s["standstill_time_s"]
+
+
+def test_final_rope_force_is_the_steady_state_traction_at_full_slip(default_run):
+    settings, run = default_run
+    steady = solve_vehicle(settings.truck, settings.soil, settings.inflation, slip=1.0)
+    assert run.summary["traction_N"] == pytest.approx(float(steady.traction), rel=0.10)
+    assert run.log["rope_force"][-1] == pytest.approx(float(steady.traction), rel=0.10)
+
+
+def test_brake_starts_after_the_rear_wheels_ran_in_the_ruts(default_run):
+    settings, run = default_run
+    s = run.summary
+    assert s["brake_start_distance_m"] == pytest.approx(settings.brake.start_distance,
+                                                        abs=0.05)
+    # the rear wheels enter the front ruts after one wheelbase
+    assert s["brake_start_distance_m"] - settings.truck.wheelbase >= 10.0
+    # the test speed is the governed one, about 1 m/s
+    assert 0.8 < s["test_speed_m_s"] < 1.3
+
+
+def test_rope_is_slack_before_braking(default_run):
+    _, run = default_run
+    log, s = run.log, run.summary
+    before = log["time"] < s["brake_start_time_s"]
+    assert before.sum() > 100
+    assert np.abs(log["rope_force"][before]).max() < 0.02 * s["traction_N"]
+    assert s["max_rope_force_before_braking_N"] < 0.02 * s["traction_N"]
+
+
+def test_rear_rut_at_least_as_deep_as_front_rut(default_run):
+    settings, run = default_run
+    s = run.summary
+    x_from, x_to = s["rut_section_m"]
+    # the section both axles crossed after the drive-off: the front wheels
+    # started at x = 0, the rear wheels end a wheelbase behind the front
+    assert x_from >= 0.0
+    assert x_to == pytest.approx(run.log["distance"][-1] - settings.truck.wheelbase)
+    assert x_to - x_from > 5.0
+    assert s["rut_depth_front_m"] > 0.0
+    assert s["rut_depth_rear_m"] >= s["rut_depth_front_m"]
+    # the section's mean is the rut profile's mean there
+    x, d = run.ruts["RL"]
+    sel = (x >= x_from) & (x <= x_to)
+    assert np.all(d[sel] > 0.0)
+
+
+def test_drive_off_has_no_torque_spike(default_run):
+    settings, run = default_run
+    log = run.log
+    start = log["time"] < 0.1
+    full = settings.truck.driveline.gear_ratio * settings.truck.driveline.efficiency * \
+        settings.truck.driveline.max_torque
+    assert np.abs(log["drive_torque"]).max() < 0.5 * full
+    assert np.abs(log["slip_front"][start]).max() < 0.5
+    assert log["throttle"][0] < 0.01 and log["throttle"][-1] == 1.0
+
+
+# --------------------------------------------------------- no standstill
+def test_maximum_time_without_standstill_still_returns(tmp_path):
+    out = tmp_path / "short"
+    assert cli.main(["tow-test", "--max-time", "4", "--out", str(out), "--no-progress"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["stopped"] is False
+    assert s["standstill_time_s"] is None and s["brake_start_time_s"] is None
+    assert s["model_time_s"] == pytest.approx(4.0, abs=0.02)
+
+
+# ------------------------------------------------------------- divergence
+def test_diverging_run_names_time_and_wheel():
+    settings = TowTestSettings(soil=LOAM, inflation=7.5e5,
+                               integration=Integration(step=0.05))
+    with pytest.raises(SimulationDiverged) as err:
+        run_tow_test(settings, progress=False)
+    text = str(err.value)
+    assert "diverged at t = " in text and " s:" in text
+    assert any(f"wheel {w}" in text for w in ("FL", "FR", "RL", "RR"))
+    assert err.value.log.count > 0
+
+
+def test_diverging_run_via_cli_exits_nonzero_and_writes_nothing(tmp_path, capsys):
+    out = tmp_path / "diverged"
+    code = cli.main(["tow-test", "--step", "0.05", "--out", str(out), "--no-progress"])
+    captured = capsys.readouterr()
+    assert code != 0
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and "diverged at t = " in lines[0] and "wheel " in lines[0]
+    assert captured.out == ""
+    assert not out.exists()
+    assert not any(tmp_path.iterdir())
+
+
+def test_soil_too_soft_to_carry_the_truck_is_one_line(tmp_path, capsys):
+    mud = tmp_path / "mud.toml"
+    mud.write_text("[soil.mud]\nk = 5e4\nn = 0.56\nc = 5000.0\nphi_deg = 10.0\nK = 0.02\n")
+    out = tmp_path / "mud_run"
+    code = cli.main(["tow-test", "--soil-file", str(mud), "--soil", "mud", "--out", str(out),
+                     "--no-progress"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code != 0 and len(err) == 1 and "softsoil tow-test" in err[0]
+    assert not out.exists()
+
+
+# ------------------------------------------------------------------ flags
+@pytest.mark.parametrize("flag, value, words", [
+    ("--brake-distance", "-3", ["--brake-distance", "-3.0", "range"]),
+    ("--brake-rate", "0", ["--brake-rate", "0.0", "range"]),
+    ("--drive-off-time", "-1", ["--drive-off-time", "-1.0"]),
+    ("--hold", "500", ["--hold", "500.0", "100"]),
+    ("--max-time", "0", ["--max-time", "0.0"]),
+    ("--step", "0.5", ["--step", "0.5", "0.1"]),
+    ("--brake-start", "-1", ["--brake-start", "-1.0"]),
+])
+def test_bad_procedure_flags_are_one_line(tmp_path, capsys, flag, value, words):
+    out = tmp_path / "bad"
+    code = cli.main(["tow-test", flag, value, "--out", str(out), "--no-progress"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1
+    for w in words:
+        assert w in err[0]
+    assert not out.exists()
+
+
+def test_procedure_flags_reach_the_settings():
+    from scenarios.tow_test import settings_from_args
+    parser = cli.build_parser()
+    args = parser.parse_args(["tow-test", "--out", "x", "--brake-distance", "20",
+                              "--brake-rate", "2000", "--drive-off-time", "5", "--hold", "1",
+                              "--max-time", "60", "--step", "0.002"])
+    s = settings_from_args(args)
+    assert (s.brake.start_distance, s.brake.start_time, s.brake.force_rate) == (20.0, None,
+                                                                                 2000.0)
+    assert (s.drive_off_time, s.hold_time, s.max_time, s.integration.step) == (5.0, 1.0,
+                                                                               60.0, 0.002)
+    # a time trigger alone switches the distance trigger off
+    s = settings_from_args(parser.parse_args(["tow-test", "--out", "x", "--brake-start", "8"]))
+    assert (s.brake.start_distance, s.brake.start_time) == (None, 8.0)
+    assert not math.isnan(s.standstill.speed)
