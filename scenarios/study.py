@@ -47,26 +47,41 @@ class Case:
 
     @property
     def key(self) -> str:
-        """Folder name of the run, e.g. ``loam_7.5bar_time_domain``."""
-        return f"{self.soil_name}_{self.inflation_bar:g}bar_{self.method}"
+        """Folder name of the run, e.g. ``loam_7.5bar_time_domain`` (``_extended`` appended
+        for the extended model)."""
+        model = getattr(self.settings, "model", "paper")
+        suffix = "" if model == "paper" else f"_{model}"
+        return f"{self.soil_name}_{self.inflation_bar:g}bar_{self.method}{suffix}"
+
+
+def driving_slip(settings) -> float:
+    """Front slip [-] of the truck driving on by itself (rope slack, T = 0): the root
+    of the vehicle's T(s), found on a grid and refined by linear interpolation."""
+    from vehicle.steady_state import solve_vehicle
+    slip = np.linspace(0.0, 0.99, 100)
+    T = solve_vehicle(settings.truck, settings.soil, settings.inflation, slip,
+                      model=settings.model).traction
+    if T[-1] <= 0:
+        raise ValueError(f"{settings.soil_name or settings.soil.name} at "
+                         f"{settings.inflation / BAR:g} bar: the truck cannot drive on "
+                         f"(drawbar pull <= 0 at every slip)")
+    i = int(np.argmax(T > 0))
+    return float(np.interp(0.0, T[i - 1:i + 1], slip[i - 1:i + 1])) if i > 0 else 0.0
 
 
 def steady_row(settings) -> dict:
     """The vehicle steady state at full slip (U, R, T) and the ruts of the truck
-    driving on (no pull: static axle loads, rear wheels in the front ruts)."""
-    import terrain
+    driving on by itself (T = 0 at :func:`driving_slip`, rear in the front ruts)."""
     from vehicle.steady_state import solve_vehicle
-    v = solve_vehicle(settings.truck, settings.soil, settings.inflation, slip=1.0)
-    loads = settings.truck.static_wheel_loads()
-    tire = settings.truck.tire
-    front = terrain.solve_wheel(settings.soil, tire, loads[0], settings.inflation, 0.0)
-    rear = terrain.solve_wheel(settings.soil, tire, loads[2], settings.inflation, 0.0,
-                               rut_depth=front.rut_depth)
+    v = solve_vehicle(settings.truck, settings.soil, settings.inflation, slip=1.0,
+                      model=settings.model)
+    drive = solve_vehicle(settings.truck, settings.soil, settings.inflation,
+                          slip=driving_slip(settings), model=settings.model)
     return {"circumferential_force_N": float(v.circumferential_force),
             "rolling_resistance_N": float(v.rolling_resistance),
             "traction_N": float(v.traction),
-            "rut_depth_front_m": float(front.rut_depth),
-            "rut_depth_rear_m": float(rear.rut_depth)}
+            "rut_depth_front_m": float(drive.rut_depth_front),
+            "rut_depth_rear_m": float(drive.rut_depth_rear)}
 
 
 def run_case(job) -> dict:
@@ -360,6 +375,8 @@ def add_parser(sub) -> None:
     p.add_argument("--dask", metavar="ADDRESS", help="run on this Dask scheduler instead")
     p.add_argument("--resume", action="store_true", help="reuse the finished runs in OUT/runs")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    from scenarios.cli import add_model_option
+    add_model_option(p)
     p.set_defaults(run=run_command)
 
 
@@ -380,7 +397,8 @@ def run_command(args) -> int:
     executor = make_executor(args.workers, args.dask)
     cases = build_cases(soils, pressures, truck,
                         lambda name, soil, p: TowTestSettings(soil=soil, inflation=p * BAR,
-                                                              truck=truck, soil_name=name))
+                                                              truck=truck, model=args.model,
+                                                              soil_name=name))
     rows = run_study(cases, args.out, executor, resume=args.resume,
                      progress=False if args.no_progress else None)
     rows = add_percentages(rows + measured, pressures[0])

@@ -29,6 +29,7 @@ from vehicle.binding import SimulationDiverged
 from vehicle.model import (WHEEL_NAMES, BrakeTruck, Integration, Standstill, TowRope,
                            TruckModel, static_wheel_heights, wheel_setups)
 from vehicle.spec import MAN_451, TruckSpec
+from terrain.models import get_model
 from vehicle.steady_state import solve_vehicle
 
 BAR = 1e5
@@ -72,6 +73,8 @@ class TowTestSettings:
     standstill_speed : float
         Speed [m/s] below which the truck counts as standing (with front slip
         above 0.9).
+    model : str
+        Wheel-soil model, ``"paper"`` (default) or ``"extended"`` (terrain.models).
     """
 
     soil: terrain.Soil
@@ -84,10 +87,12 @@ class TowTestSettings:
     hold_time: float = 2.0
     max_time: float = 120.0
     standstill_speed: float = 0.05
+    model: str = "paper"
     soil_name: str = field(default="", compare=False)
 
     def __post_init__(self):
         check = terrain.validation.check_range
+        get_model(self.model)
         self.truck.tire.check_inflation(self.inflation)
         check("max_time", self.max_time, 0.0, 1e4, "s", low_open=True)
         check("drive_off_time", self.drive_off_time, 0.0, self.max_time, "s")
@@ -119,7 +124,8 @@ class TowTestRun:
 def steady_reference(settings: TowTestSettings):
     """Vehicle steady state (MODEL.md; vehicle.steady_state) over slip 0..1."""
     slip = np.linspace(0.0, 1.0, 101)
-    return solve_vehicle(settings.truck, settings.soil, settings.inflation, slip)
+    return solve_vehicle(settings.truck, settings.soil, settings.inflation, slip,
+                         model=settings.model)
 
 
 def log_columns(log) -> dict:
@@ -238,7 +244,7 @@ def summarise(settings: TowTestSettings, log: dict, contact, steady, model_time:
     return {
         "soil": settings.soil_name or settings.soil.name,
         "inflation_bar": settings.inflation / BAR,
-        "model": "paper",
+        "model": settings.model,
         "truck": settings.truck.name,
         "traction_N": T,
         "circumferential_force_N": U,
@@ -277,7 +283,8 @@ def build_model(settings: TowTestSettings, replay=None):
     setups = wheel_setups(settings.truck, settings.inflation)
     d = settings.truck.driveline
     v_max = (d.governed_speed * (1.0 + d.droop) / d.gear_ratio) * 0.5 * settings.truck.tire.diameter
-    ground = terrain.SoftSoil(settings.soil, x_min=-settings.truck.wheelbase - 10.0,
+    ground = terrain.SoftSoil(settings.soil, model=settings.model,
+                              x_min=-settings.truck.wheelbase - 10.0,
                               x_max=max(400.0, 1.2 * v_max * settings.max_time + 10.0))
     contact = ground.bind(setups)
     heights = static_wheel_heights(settings.truck,
@@ -338,6 +345,7 @@ DEFAULT_BRAKE_DISTANCE = BrakeTruck.start_distance
 
 def add_parser(sub) -> None:
     """Register ``softsoil tow-test``."""
+    from scenarios.cli import add_model_option
     p = sub.add_parser("tow-test", help="the towrope braking test in the time domain",
                        description=__doc__.split("\n\n")[1])
     p.add_argument("--soil", default="loam", help="soil name (default loam)")
@@ -368,6 +376,7 @@ def add_parser(sub) -> None:
     p.add_argument("--step", type=float, default=Integration.step,
                    help=f"time step [s] (default {Integration.step:g})")
     p.add_argument("--replay", help="CSV record with time, speed, omega_front (SI) to impose")
+    add_model_option(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(run=run_command)
 
@@ -396,7 +405,7 @@ def settings_from_args(args) -> TowTestSettings:
                            truck=truck, brake=brake,
                            integration=replace(Integration(), step=step),
                            drive_off_time=drive_off, hold_time=hold, max_time=max_time,
-                           soil_name=args.soil)
+                           model=args.model, soil_name=args.soil)
 
 
 def _cm(value) -> str:

@@ -158,6 +158,8 @@ def shear_force_quadrature(slip, width, contact_length, pressure_at, c, phi, K,
     :func:`janosi_circumferential_force`."""
     s = np.asarray(slip, dtype=float)[..., None]
     L = np.asarray(contact_length, dtype=float)[..., None]
+    # soil parameters may be arrays (parameter sets): give them the node axis too
+    c, phi, K = (np.asarray(a, dtype=float)[..., None] for a in (c, phi, K))
     panels = [(0.0, 1.0)] if split is None else [(0.0, split), (split, 1.0)]
     U = 0.0
     dU = 0.0

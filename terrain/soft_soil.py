@@ -27,7 +27,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import gamma as gamma_fn
 
+from terrain import extended_terms
 from terrain.interface import ContactState, WheelSetup
+from terrain.models import get_model
 from terrain.shear import janosi_terms_scalar
 from terrain.soil import Soil
 from terrain.validation import check_range
@@ -83,6 +85,9 @@ class SoftSoil:
         Extent of the track the ruts are recorded on [m].
     cell_size : float
         Resolution of the rut record [m].
+    model : str or terrain.models.ModelOptions
+        ``"paper"`` (default) or ``"extended"``: bulldozing, side-wall friction and
+        slip-sinkage (terrain.extended_terms), as in the steady state.
     velocity_floor : float
         v_0 [m/s] of the regularised slip s = (omega r_e - v) / max(|omega r_e|,
         |v|, v_0), and of the direction of R: R opposes the tire's rolling over
@@ -93,8 +98,9 @@ class SoftSoil:
     """
 
     def __init__(self, soil: Soil, x_min: float = -20.0, x_max: float = 400.0,
-                 cell_size: float = 0.01, velocity_floor: float = 0.05):
+                 cell_size: float = 0.01, velocity_floor: float = 0.05, model="paper"):
         self.soil = soil
+        self.options = get_model(model)
         self.x_min = check_range("x_min", x_min, -1e6, 1e6, "m")
         self.x_max = check_range("x_max", x_max, x_min, 1e6, "m", low_open=True)
         self.cell_size = check_range("cell_size", cell_size, 1e-4, 1.0, "m")
@@ -104,7 +110,7 @@ class SoftSoil:
         """Penetration delta = z0 + f0 [m] of the undeformed tire below fresh soil
         under a wheel at rest carrying ``load`` [N] (the steady state, MODEL.md 3-5)."""
         from terrain.steady_state import solve_wheel
-        r = solve_wheel(self.soil, wheel.tire, load, wheel.inflation, 0.0)
+        r = solve_wheel(self.soil, wheel.tire, load, wheel.inflation, 0.0, model=self.options)
         return float(r.sinkage + r.deflection)
 
     def bind(self, wheels) -> "SoftSoilContact":
@@ -138,6 +144,9 @@ class SoftSoilContact:
                 k0=soil.reload_base, Au=soil.reload_slope))
         #: rut depth [m] below z = 0 left by each wheel, one layer per wheel
         self.layers = [[0.0] * self.cells for _ in setups]
+        opts = terrain.options
+        self._extra = extended_terms.soil_constants(soil.c, soil.phi, soil.gamma,
+                                                    soil.slip_sinkage) if opts.any else None
         self._last_cell = [None] * len(setups)
         self._guess = [0.0] * len(setups)
 
@@ -199,6 +208,8 @@ class SoftSoilContact:
                 normal = 0.0
             r_e = w.R0 - f0
             s, ds_domega = _slip(omega * r_e, vx, v0, r_e)
+            if self._extra is not None:
+                R_c, new_depth = self._extended(w, s, h1, dz, new_depth, L, R_c)
             if h1 > 0.0:
                 U, dU = _shear_in_rut(w, s, L, h1, ku, ze, dz)
             else:
@@ -207,9 +218,30 @@ class SoftSoilContact:
             # R acts against the rolling of the tire over the soil: it needs the wheel
             # to roll (a wheel at rest compacts nothing) and fades in below v0
             direction = omega * r_e / v0
-            R *= 1.0 if direction >= 1.0 else (-1.0 if direction <= -1.0 else direction)
+            R_dir = R * (1.0 if direction >= 1.0 else (-1.0 if direction <= -1.0 else direction))
+            if R_dir > 0.0 and vx < v0:
+                # a resistance cannot drive the truck backwards: at rest it balances at
+                # most the wheel's own forward push U (a static reaction of the rut)
+                limit = (U if U > 0.0 else 0.0) + R * (vx / v0 if vx > 0.0 else 0.0)
+                if R_dir > limit:
+                    R_dir = limit
+            R = R_dir
             _append(out, normal, R, U, r_e, s, dU, dU * ds_domega, dz, f0, new_depth, L)
         return out
+
+    def _extended(self, w: _Wheel, s, h1, dz, new_depth, L, R_c):
+        """The extended model's terms (terrain.extended_terms), returned folded into
+        (R_c, rut depth): slip-sinkage deepens the rut and the compaction, bulldozing
+        and side-wall friction add to the resistance."""
+        opts, sc = self.terrain.options, self._extra
+        if opts.slip_sinkage:
+            new_depth = h1 + (new_depth - h1) * extended_terms.slip_sinkage_factor(sc, s)
+            R_c = w.B * w.k * (new_depth ** (w.n + 1.0) - h1 ** (w.n + 1.0)) / (w.n + 1.0)
+        if opts.bulldozing:
+            R_c += extended_terms.bulldozing_resistance(sc, w.B, w.D, new_depth - h1)
+        if opts.side_walls:
+            R_c += extended_terms.side_wall_resistance(sc, w.k, w.n, new_depth, L)
+        return R_c, new_depth
 
     def commit(self, x, state: ContactState) -> None:
         """Write each wheel's rut over the cells it crossed since the last commit."""

@@ -173,8 +173,10 @@ def solve_wheel(soil: Soil, tire, load, inflation, slip=0.0, closure: str = "sti
         bottom = sinkage.rut_pressure(k, n, h1, ku, ze, z0)
         split = np.where((ze > 0) & (ze < z0), ze / np.where(z0 > 0, z0, 1.0), 0.5)
         U = shear.shear_force_quadrature(
-            s, B, L, lambda t: sinkage.rut_pressure(k, n, h1[..., None], ku[..., None],
-                                                    ze[..., None], z0[..., None] * t),
+            s, B, L, lambda t: sinkage.rut_pressure(np.asarray(k)[..., None],
+                                                    np.asarray(n)[..., None], h1[..., None],
+                                                    ku[..., None], ze[..., None],
+                                                    z0[..., None] * t),
             soil.c, soil.phi, soil.K, split=split)
     else:
         carried = sinkage.fresh_soil_load(k, n, B, z0, L)

@@ -8,6 +8,8 @@ hitch height h moving load from the front to the rear axle
 
     T = 2 U_f(s, F_zf(T)) - 2 R_f(F_zf(T)) - 2 R_r(F_zr(T), rut_f)
 
+(the soil's own horizontal forces shift load too: :func:`pitch_moment`).
+
 At full slip (s = 1) the truck stands: its rear wheels do not roll and so
 compact nothing (R_r = 0; the time-domain soil fades R out for a wheel that
 does not roll, terrain.soft_soil), while the spinning front wheels keep their
@@ -68,9 +70,33 @@ class VehicleSteadyState:
         return self.rear.rut_depth
 
 
+def centre_height(result: terrain.WheelResult, diameter: float):
+    """Height [m] of the wheel centre above the original ground z = 0:
+    D/2 - (prior rut + sinkage) - deflection."""
+    return 0.5 * diameter - result.prior_rut_depth - result.sinkage - result.deflection
+
+
+def pitch_moment(front: terrain.WheelResult, rear: terrain.WheelResult, rear_rolling,
+                 diameter: float):
+    """Moment [N m] of the soil's horizontal forces about the ground line, counted like a
+    backward pull at a height: R of each wheel acts backwards at its centre (the
+    resultant of the normal stresses passes through the axle), U forwards at the rut
+    bottom, below z = 0.  Both unload the front axle like the rope does."""
+    m_front = front.rolling_resistance * centre_height(front, diameter) \
+        + front.circumferential_force * (front.prior_rut_depth + front.sinkage)
+    m_rear = rear_rolling * rear.rolling_resistance * centre_height(rear, diameter)
+    return 2.0 * (m_front + m_rear)
+
+
 def solve_vehicle(spec: TruckSpec, soil: terrain.Soil, inflation, slip=1.0,
-                  closure: str = "stiffness", g: float = 9.81) -> VehicleSteadyState:
+                  closure: str = "stiffness", g: float = 9.81,
+                  model="paper") -> VehicleSteadyState:
     """Vehicle steady state of the towrope test (see the module docstring).
+
+    Axle loads follow from the rope's pull T at the hitch height h and from the
+    soil's own horizontal forces (:func:`pitch_moment` M): the front axle carries
+    F_zf,static - (T h + M) / l, the rear the same more (free-body diagram of the
+    truck, moments about the ground line).
 
     Parameters
     ----------
@@ -86,25 +112,32 @@ def solve_vehicle(spec: TruckSpec, soil: terrain.Soil, inflation, slip=1.0,
         Tire closure, see :func:`terrain.solve_wheel`.
     g : float
         Gravitational acceleration [m/s^2].
+    model : str or terrain.models.ModelOptions
+        Wheel-soil model (``"paper"`` or ``"extended"``).
     """
     tire = spec.tire
     slip = np.asarray(terrain.validation.check_range("slip", slip, 0.0, 1.0), dtype=float)
     inflation = np.asarray(tire.check_inflation(inflation), dtype=float)
     slip, inflation = np.broadcast_arrays(slip, inflation)
     pull = np.zeros(slip.shape)
+    moment = np.zeros(slip.shape)
     rolling = np.where(slip >= 1.0, 0.0, 1.0)   # rear wheels roll unless the truck stands
     for _ in range(_ITERATIONS):
-        front_load, rear_load = spec.axle_loads_under_pull(pull, g)
+        # the soil's moment acts like an extra pull M/h at the hitch height h
+        front_load, rear_load = spec.axle_loads_under_pull(pull + moment / spec.hitch_height, g)
         _check_loads(front_load, pull)
-        front = terrain.solve_wheel(soil, tire, 0.5 * front_load, inflation, slip, closure)
+        front = terrain.solve_wheel(soil, tire, 0.5 * front_load, inflation, slip, closure,
+                                    model=model)
         rear = terrain.solve_wheel(soil, tire, 0.5 * rear_load, inflation, 0.0, closure,
-                                   rut_depth=front.rut_depth)
+                                   rut_depth=front.rut_depth, model=model)
         new = 2.0 * front.drawbar_pull - 2.0 * rolling * rear.rolling_resistance
-        converged = np.all(np.abs(new - pull) <= 1e-12 * np.maximum(np.abs(new), 1.0))
-        pull = new
+        new_moment = pitch_moment(front, rear, rolling, tire.diameter)
+        converged = np.all(np.abs(new - pull) <= 1e-12 * np.maximum(np.abs(new), 1.0)) and \
+            np.all(np.abs(new_moment - moment) <= 1e-12 * np.maximum(np.abs(new_moment), 1.0))
+        pull, moment = new, new_moment
         if converged:
             break
-    front_load, rear_load = spec.axle_loads_under_pull(pull, g)
+    front_load, rear_load = spec.axle_loads_under_pull(pull + moment / spec.hitch_height, g)
     return VehicleSteadyState(
         slip=slip, inflation=inflation, traction=pull,
         circumferential_force=2.0 * front.circumferential_force,
