@@ -179,3 +179,30 @@ def run_command(args, settings, progress) -> int:
     text = ", ".join(f"{k} rms {v['rms']:.4g} peak {v['peak']:.4g}" for k, v in errs.items())
     print(f"replay of {args.replay}: {text or 'no comparable columns'} -> {args.out}")
     return 0
+
+
+#: the shipped example record (made by softsoil itself, see make_example_record)
+EXAMPLE_RECORD = Path(__file__).with_name("data") / "example_record.csv"
+
+
+def make_example_record(path=EXAMPLE_RECORD, rate_hz: float = 20.0) -> None:
+    """Write an example record from softsoil's own default tow test (loam, 7.5 bar),
+    sampled at ``rate_hz`` [Hz]; its header says that it is not measured data."""
+    import terrain
+    from scenarios import tow_test
+    run = tow_test.run_tow_test(tow_test.TowTestSettings(soil=terrain.SOILS["loam"],
+                                                         inflation=7.5e5, soil_name="loam"),
+                                progress=False)
+    log = run.log
+    t = np.arange(0.0, float(log["time"][-1]), 1.0 / rate_hz)
+    cols = {"time": t, "speed": np.interp(t, log["time"], log["speed"]),
+            "omega_front": np.interp(t, log["time"], 0.5 * (log["omega_FL"] + log["omega_FR"]))}
+    for name in SIMULATED:
+        cols[name] = np.interp(t, log["time"], log[SIMULATED[name]])
+    with open(path, "w", newline="") as f:
+        f.write("# made by softsoil from its own simulated tow test (loam, 7.5 bar, MAN 451, "
+                "paper model); NOT measured data\n")
+        w = csv.writer(f)
+        w.writerow([f"{n} [{COLUMNS[n][0]}]" for n in cols])
+        for row in zip(*cols.values()):
+            w.writerow([f"{v:.6g}" for v in row])

@@ -71,7 +71,8 @@ class ContactState:
         terrain (see the module docstring)
     circumferential : U(slip) [N], forward at the contact point
     effective_radius : rolling radius r_e = D/2 - f0 [m]
-    slip : regularised slip [-], in [-1, 1]
+    slip : regularised slip [-]; in [-1, 1] while wheel and truck move the same
+        way (up to 2 when they move in opposite directions)
     slip_stiffness : dU/d(slip) at the current state [N]
     spin_stiffness : dU/d(omega) at the current state [N s/rad], the
         sensitivity a solver needs to treat the spin degree of freedom

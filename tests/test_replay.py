@@ -1,0 +1,59 @@
+"""Replay of a tow-test record: the record format's checks, and replaying softsoil's
+own forward run reproduces it (the imposed kinematics give back its torque and pull)."""
+import json
+
+import pytest
+
+from scenarios import cli, replay
+
+GOOD = ("time [s],speed [m/s],omega_front [rad/s]\n0,0,0\n0.5,0.1,0.2\n1.0,0.2,0.4\n")
+
+
+@pytest.mark.parametrize("body, message", [
+    ("time,speed [m/s],omega_front [rad/s]\n0,0,0\n1,0,0\n", "column 'time' has no unit"),
+    ("time [s],speed [km/h],omega_front [rad/s]\n0,0,0\n1,0,0\n",
+     r"'speed' is in \[km/h\], must be SI \[m/s\]"),
+    ("time [s],speed [m/s]\n0,0\n1,0\n", r"missing column\(s\) omega_front"),
+    ("time [s],speed [m/s],omega_front [rad/s]\n0,0,0\n1,nan,0\n", "is nan"),
+    ("time [s],speed [m/s],omega_front [rad/s]\n0,0,0\n1,0,0\n1,0,0\n",
+     "not strictly increasing"),
+    ("time [s],speed [m/s],omega_front [rad/s]\n0,0,0\n1,x,0\n", "'x' is not a number"),
+    ("time [s],speed [m/s],omega_front [rad/s]\n0,0,0\n1,90,0\n", "outside the plausible"),
+])
+def test_malformed_records_are_refused_with_the_reason(tmp_path, body, message):
+    f = tmp_path / "r.csv"
+    f.write_text(body)
+    with pytest.raises(ValueError, match=message):
+        replay.read_record(f)
+
+
+def test_a_good_record_reads(tmp_path):
+    f = tmp_path / "r.csv"
+    f.write_text("# comment\n" + GOOD)
+    rec = replay.read_record(f)
+    assert list(rec["speed"]) == [0, 0.1, 0.2]
+
+
+def test_bad_record_via_cli_is_one_line_exit_2_nothing_written(tmp_path, capsys):
+    f = tmp_path / "r.csv"
+    f.write_text("time,speed,omega_front\n0,0,0\n1,0,0\n")
+    out = tmp_path / "out"
+    assert cli.main(["tow-test", "--replay", str(f), "--out", str(out), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "has no unit" in err and len(err.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def test_replaying_softsoils_own_record_reproduces_it(tmp_path):
+    """The example record is the default forward tow test; imposing its speed and
+    front-wheel speed must give back its drive torque and rope force (RMS within 3 %
+    of their peaks) and its ruts (within 2 mm)."""
+    out = tmp_path / "replay"
+    assert cli.main(["tow-test", "--replay", str(replay.EXAMPLE_RECORD), "--out", str(out),
+                     "--no-progress"]) == 0
+    errors = json.loads((out / "summary.json").read_text())["replay"]["errors"]
+    assert errors["drive_torque"]["rms_relative_to_peak"] < 0.03
+    assert errors["rope_force"]["rms_relative_to_peak"] < 0.03
+    assert errors["rut_depth_front"]["rms"] < 2e-3 and errors["rut_depth_rear"]["rms"] < 2e-3
+    assert {p.name for p in out.iterdir()} == {"log.csv", "summary.json", "time_history.png",
+                                                "traction_slip.png"}
