@@ -270,52 +270,43 @@ def _pyplot():
     return plt
 
 
-def plot_plates(record: dict, fit, path, title: str) -> None:
-    """Pressure against sinkage per plate width: the record (dots) and the fit (lines)."""
-    from terrain.fitting import PLATE_COLUMNS
+def _plot_groups(x, y, groups, fit, path, title, xlabel, ylabel, group_label,
+                 x_scale, y_scale) -> None:
+    """Record (dots) and fit (lines) of y against x, one colour per group value."""
     plt = _pyplot()
-    b, z, p = (record[c] for c in PLATE_COLUMNS)
     fig, ax = plt.subplots(figsize=(7, 5))
-    for i, width in enumerate(fit.groups):
-        sel = b == width
+    for i, value in enumerate(fit.groups):
+        sel = groups == value
         color = f"C{i % 10}"
-        ax.plot(z[sel] * 100, p[sel] / 1e3, "o", ms=4, color=color,
-                label=f"record, b = {width * 100:g} cm")
-        zz = np.linspace(0.0, float(z[sel].max()), 200)
-        ax.plot(zz * 100, fit.predict(zz, width) / 1e3, "-", color=color,
-                label=f"fit, b = {width * 100:g} cm")
-    ax.set_xlabel("sinkage z [cm]")
-    ax.set_ylabel("pressure p [kPa]")
+        ax.plot(x[sel] * x_scale, y[sel] * y_scale, "o", ms=4, color=color,
+                label=f"record, {group_label(value)}")
+        xx = np.linspace(0.0, float(x[sel].max()), 200)
+        ax.plot(xx * x_scale, fit.predict(xx, value) * y_scale, "-", color=color,
+                label=f"fit, {group_label(value)}")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title(title, fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def plot_plates(record: dict, fit, path, title: str) -> None:
+    """Pressure against sinkage per plate width: the record (dots) and the fit (lines)."""
+    from terrain.fitting import PLATE_COLUMNS
+    b, z, p = (record[c] for c in PLATE_COLUMNS)
+    _plot_groups(z, p, b, fit, path, title, "sinkage z [cm]", "pressure p [kPa]",
+                 lambda w: f"b = {w * 100:g} cm", 100.0, 1e-3)
 
 
 def plot_shear(record: dict, fit, path, title: str) -> None:
     """Shear stress against displacement per normal pressure: record and fit."""
     from terrain.fitting import SHEAR_COLUMNS
-    plt = _pyplot()
     sigma, j, tau = (record[c] for c in SHEAR_COLUMNS)
-    fig, ax = plt.subplots(figsize=(7, 5))
-    for i, s in enumerate(fit.groups):
-        sel = sigma == s
-        color = f"C{i % 10}"
-        ax.plot(j[sel] * 100, tau[sel] / 1e3, "o", ms=4, color=color,
-                label=f"record, σ = {s / 1e3:g} kPa")
-        jj = np.linspace(0.0, float(j[sel].max()), 200)
-        ax.plot(jj * 100, fit.predict(jj, s) / 1e3, "-", color=color,
-                label=f"fit, σ = {s / 1e3:g} kPa")
-    ax.set_xlabel("shear displacement j [cm]")
-    ax.set_ylabel("shear stress τ [kPa]")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title(title, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _plot_groups(j, tau, sigma, fit, path, title, "shear displacement j [cm]",
+                 "shear stress τ [kPa]", lambda s: f"σ = {s / 1e3:g} kPa", 100.0, 1e-3)
 
 
 def _title(fit) -> str:

@@ -296,28 +296,38 @@ def _slip(rolling_speed: float, v: float, v0: float, r_e: float = 0.0):
     return (rolling_speed - v) / denom, r_e / denom
 
 
-def _split_fresh(w: _Wheel, delta: float, L: float, guess: float) -> float:
-    """Sinkage dz in [0, delta] of A L dz^n = c_z (delta - dz) (fresh soil),
-    bracketed Newton warm-started from the last step's value."""
-    A = w.A_fresh * L
-    n, cz = w.n, w.cz
-    lo, hi = 0.0, delta
-    z = guess if 0.0 < guess < delta else 0.5 * delta
-    for _ in range(100):
-        zn = z ** n
-        g = A * zn - cz * (delta - z)
+def _bracketed_newton_scalar(residual, hi: float, guess: float) -> float:
+    """Root in [0, hi] of the increasing scalar ``residual(z) -> (g, dg/dz)``: Newton
+    inside a shrinking bracket, bisection when a step leaves it (the scalar twin of
+    terrain.roots.bracketed_newton), warm-started from ``guess``."""
+    lo = 0.0
+    z = guess if 0.0 < guess < hi else 0.5 * hi
+    tol = 1e-15 * hi
+    for _ in range(200):
+        g, dg = residual(z)
         if g < 0.0:
             lo = z
         else:
             hi = z
-        step = g / (n * A * zn / z + cz)
-        z_new = z - step
+        z_new = z - g / dg
         if not lo < z_new < hi:
             z_new = 0.5 * (lo + hi)
-        if abs(z_new - z) <= 1e-15 * delta:
+        if abs(z_new - z) <= tol:
             return z_new
         z = z_new
     return z
+
+
+def _split_fresh(w: _Wheel, delta: float, L: float, guess: float) -> float:
+    """Sinkage dz in [0, delta] of A L dz^n = c_z (delta - dz) (fresh soil)."""
+    A = w.A_fresh * L
+    n, cz = w.n, w.cz
+
+    def residual(z):
+        zn = z ** n
+        return A * zn - cz * (delta - z), n * A * zn / z + cz
+
+    return _bracketed_newton_scalar(residual, delta, guess)
 
 
 def _rut_moment(w: _Wheel, h1: float, ku: float, ze: float, dz: float):
@@ -335,24 +345,13 @@ def _rut_moment(w: _Wheel, h1: float, ku: float, ze: float, dz: float):
 
 def _split_in_rut(w: _Wheel, delta, L, h1, ku, ze, guess) -> float:
     """Sinkage dz in [0, delta] below a rut: 2 B L I(dz)/dz^2 = c_z (delta - dz)."""
-    lo, hi = 0.0, delta
-    z = guess if 0.0 < guess < delta else 0.5 * delta
     c = 2.0 * w.B * L
-    for _ in range(200):
+
+    def residual(z):
         I, p = _rut_moment(w, h1, ku, ze, z)
-        g = c * I / (z * z) - w.cz * (delta - z)
-        if g < 0.0:
-            lo = z
-        else:
-            hi = z
-        dg = c * (p / z - 2.0 * I / z ** 3) + w.cz
-        z_new = z - g / dg
-        if not lo < z_new < hi:
-            z_new = 0.5 * (lo + hi)
-        if abs(z_new - z) <= 1e-15 * delta:
-            return z_new
-        z = z_new
-    return z
+        return c * I / (z * z) - w.cz * (delta - z), c * (p / z - 2.0 * I / z ** 3) + w.cz
+
+    return _bracketed_newton_scalar(residual, delta, guess)
 
 
 def _shear_fresh(w: _Wheel, s: float, L: float, dz: float):

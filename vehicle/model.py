@@ -539,8 +539,6 @@ class TruckModel:
         ti.newton.useModifiedNewton = True
         ss.solution.file.write = False
         ss.solution.sensors.active = False
-        ss.displayComputationTime = False
-        ss.displayStatistics = False
         return ss
 
     def run(self, max_time) -> SimulationLog:
