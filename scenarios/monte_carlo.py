@@ -1,0 +1,784 @@
+"""Monte Carlo over the soil: U, R, T and the ruts with the spread of the soil.
+
+The paper took more than 20 soil samples per drive and notes that their values
+scatter.  ``softsoil monte-carlo`` draws soils around a mean soil (``--soil``,
+from the registry or ``--soil-file``) and runs, for each drawn soil and each
+inflation pressure, either the vehicle steady state of the towrope test at full
+slip (``--method steady``, vectorised: all samples in a few NumPy calls) or the
+time-domain tow test (``--method tow-test``, one run per sample and pressure
+through the study's executor: all cores, or a Dask cluster with ``--dask``).
+
+Two ways to give the spread:
+
+* ``--spread k=0.15 n=0.05 c=0.2 phi=0.1 K=0.2``: independent normal
+  distributions with the mean soil's values as means and these *relative*
+  standard deviations (coefficients of variation: sd = value x mean, in SI;
+  for k the SI modulus at the truck's tire width, drawn independently of n).
+  Parameters not named have no spread.  A draw outside the soil's valid range
+  (k > 0, 0 < n <= 2, c >= 0, 0 <= phi < 60 deg, K > 0) is rejected and that
+  value drawn again (a truncated normal); the number of redraws is reported.
+* ``--samples-file CSV``: measured soil samples, one row each, columns in SI
+  ``k`` [N/m^(2+n)], ``n`` [-], ``c`` [Pa], ``phi`` [rad] or ``phi_deg`` [deg],
+  ``K`` [m] (any subset; missing ones are the mean soil's, lines starting with
+  ``#`` are comments, other columns are ignored and named on stderr).  The
+  samples are drawn by bootstrap: rows picked uniformly with replacement, which
+  keeps the rows' correlations and assumes no distribution.  The
+  deterministic reference is then the soil with the rows' column means.
+
+Draws use ``numpy.random.default_rng(--seed)``: the same seed, samples, soil
+and spread give the same numbers, with any executor (the steady state is
+solved in fixed chunks of samples, so the chunking does not depend on the
+number of workers).  Outputs, written whole or not at all into ``--out``:
+
+* ``samples.csv``: one row per sample x pressure: ``sample`` (0-based),
+  (``source_row``, the 1-based data row of the samples file,) ``k n c phi K``
+  in SI, ``pressure_bar``, ``circumferential_force_N``,
+  ``rolling_resistance_N``, ``traction_N``, ``rut_depth_front_m``,
+  ``rut_depth_rear_m``, and a 1/0 flag: ``drives_on`` (steady: the truck can
+  drive on by itself on this soil; if not, its ruts are NaN and left out of
+  the rut percentiles, its U, R, T at standstill count) or ``stopped`` (tow
+  test: the run reached the standstill; if not, the row is kept as the run
+  ended, NaN where its summary has no value, and left out of the percentiles);
+* ``percentiles.json``: per pressure and quantity n, mean, std (ddof 1), p5,
+  p25, p50, p75, p95 (numpy.percentile, linear), the deterministic mean-soil
+  value, plus seed, samples, method, distribution, redraws and the cases the
+  flag left out;
+* ``spread.png``: U, R, T against pressure: p5-p95 and p25-p75 bands and bars,
+  median, and the deterministic mean-soil value.
+
+The steady state (paper's model, stiffness closure) is the one of
+``vehicle.steady_state.solve_vehicle`` at slip 1 (the truck stands, its front
+wheels spin), called once per chunk with array soils; the ruts are those of the
+truck driving on by itself (rope slack, T = 0, rear wheels in the front ruts),
+the state of the pressure study's ruts, solved directly (:func:`driving_ruts`).
+"""
+from __future__ import annotations
+
+import csv
+import math
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+import terrain
+from scenarios import output
+from scenarios.executor import SerialExecutor, make_executor
+from scenarios.progress import ProgressBar
+
+BAR = 1e5
+METHODS = ("steady", "tow-test")
+
+#: The drawn soil parameters (SI): k [N/m^(2+n)], n [-], c [Pa], phi [rad], K [m].
+PARAMETERS = ("k", "n", "c", "phi", "K")
+UNITS = {"k": "N/m^(2+n)", "n": "-", "c": "Pa", "phi": "rad", "K": "m"}
+#: Valid range of each parameter: (low, high, low_open, high_open), as terrain.Soil checks.
+LIMITS = {"k": (0.0, 1e12, True, False), "n": (0.0, 2.0, True, False),
+          "c": (0.0, 1e6, False, False), "phi": (0.0, math.radians(60.0), False, True),
+          "K": (0.0, 1.0, True, False)}
+#: Largest relative standard deviation accepted by --spread.
+MAX_SPREAD = 1.0
+#: Rounds of redrawing rejected values before the spread counts as too wide.
+MAX_REDRAW_ROUNDS = 100
+#: Samples per vectorised steady-state call (fixed, so that results do not depend
+#: on the number of workers).
+CHUNK_SAMPLES = 250
+MAX_SAMPLES = 1_000_000
+
+QUANTITIES = ("circumferential_force_N", "rolling_resistance_N", "traction_N",
+              "rut_depth_front_m", "rut_depth_rear_m")
+#: The 1/0 column of each method: the truck drives on by itself (steady; else no
+#: ruts), the tow-test run reached the standstill (else no test result).
+FLAGS = {"steady": "drives_on", "tow-test": "stopped"}
+STATISTICS = ("mean", "std", "p5", "p25", "p50", "p75", "p95")
+PERCENTILES = {"p5": 5.0, "p25": 25.0, "p50": 50.0, "p75": 75.0, "p95": 95.0}
+
+
+# -- the distribution -------------------------------------------------------------
+
+def mean_parameters(soil: terrain.Soil, width: float) -> dict:
+    """The soil's k (modulus at the tire width, for Bekker soils), n, c, phi, K in SI."""
+    return {"k": float(soil.modulus(width)), "n": float(soil.n), "c": float(soil.c),
+            "phi": float(soil.phi), "K": float(soil.K)}
+
+
+def valid_mask(name: str, values) -> np.ndarray:
+    """True where ``values`` of parameter ``name`` are inside its valid range (LIMITS)."""
+    low, high, low_open, high_open = LIMITS[name]
+    x = np.asarray(values, dtype=float)
+    ok = np.isfinite(x)
+    ok &= (x > low) if low_open else (x >= low)
+    ok &= (x < high) if high_open else (x <= high)
+    return ok
+
+
+def _range_text(name: str) -> str:
+    low, high, low_open, high_open = LIMITS[name]
+    hi = f"{math.degrees(high):g} deg" if name == "phi" else f"{high:g}"
+    return f"{'(' if low_open else '['}{low:g}, {hi}{')' if high_open else ']'}"
+
+
+def parse_spread(items) -> dict:
+    """``["k=0.15", "c=0.2"]`` -> ``{"k": 0.15, "c": 0.2, others 0.0}``: relative
+    standard deviations, each in [0, MAX_SPREAD]."""
+    spread = {name: 0.0 for name in PARAMETERS}
+    seen = set()
+    for item in items:
+        name, sep, text = str(item).partition("=")
+        if not sep or name not in PARAMETERS:
+            hint = ""
+            if name.lower() in {p.lower() for p in PARAMETERS} and name not in PARAMETERS:
+                hint = " (names are case-sensitive: k is the pressure-sinkage modulus, " \
+                       "K the Janosi modulus)"
+            raise ValueError(f"--spread = {item!r} is not NAME=VALUE with NAME one of "
+                             f"{', '.join(PARAMETERS)}{hint}")
+        if name in seen:
+            raise ValueError(f"--spread names {name!r} twice")
+        seen.add(name)
+        try:
+            value = float(text)
+        except ValueError:
+            raise ValueError(f"--spread {name} = {text!r} is not a number") from None
+        if not (math.isfinite(value) and 0.0 <= value <= MAX_SPREAD):
+            raise ValueError(f"--spread {name} = {value!r} (relative standard deviation) is "
+                             f"outside the valid range [0, {MAX_SPREAD:g}]")
+        spread[name] = value
+    return spread
+
+
+@dataclass
+class Draws:
+    """Drawn soil parameters: ``values[name]`` arrays of shape (samples,) in SI,
+    the ``mean`` (deterministic reference) soil's parameters, the ``redraws`` per
+    parameter, a description of the ``distribution`` and, for the bootstrap, the
+    1-based data ``rows`` of the samples file each sample came from."""
+
+    values: dict
+    mean: dict
+    redraws: dict
+    distribution: dict
+    rows: np.ndarray | None = None
+
+    @property
+    def samples(self) -> int:
+        return len(self.values["k"])
+
+
+def draw_normal(mean: dict, spread: dict, samples: int, rng: np.random.Generator) -> Draws:
+    """Independent normal draws x = mean (1 + spread z), z ~ N(0, 1).
+
+    ``rng.standard_normal((samples, 5))`` gives z for every parameter (columns in
+    PARAMETERS order, so a parameter without spread still consumes its column and
+    changing one spread does not change the others' draws); values outside the
+    valid range are redrawn, parameter by parameter in that order, until all are
+    valid (a truncated normal).  Raises ValueError when the spread is so wide that
+    MAX_REDRAW_ROUNDS rounds do not suffice."""
+    z = rng.standard_normal((samples, len(PARAMETERS)))
+    values, redraws = {}, {}
+    for j, name in enumerate(PARAMETERS):
+        x = mean[name] * (1.0 + spread[name] * z[:, j])
+        count = 0
+        for _ in range(MAX_REDRAW_ROUNDS):
+            bad = ~valid_mask(name, x)
+            if not bad.any():
+                break
+            count += int(bad.sum())
+            x[bad] = mean[name] * (1.0 + spread[name] * rng.standard_normal(int(bad.sum())))
+        else:
+            raise ValueError(f"--spread {name} = {spread[name]!r}: after {MAX_REDRAW_ROUNDS} "
+                             f"rounds of redrawing, {int(bad.sum())} value(s) are still "
+                             f"outside the valid range {_range_text(name)} {UNITS[name]} "
+                             f"around the mean {mean[name]:.6g}; use a smaller spread")
+        values[name] = x
+        redraws[name] = count
+    redraws["total"] = sum(redraws[n] for n in PARAMETERS)
+    return Draws(values, dict(mean), redraws,
+                 {"kind": "normal", "relative_sd": dict(spread),
+                  "truncation": "values outside the valid range are redrawn",
+                  "mean": dict(mean)})
+
+
+def read_samples_file(path) -> tuple[dict, list]:
+    """Measured soil samples from a CSV (SI columns k, n, c, phi or phi_deg, K;
+    ``#`` comment lines).  Returns ``({name: array}, ignored column names)``."""
+    path = Path(path)
+    flag = "--samples-file"
+    if not path.exists():
+        raise ValueError(f"{flag} = {str(path)!r} does not exist")
+    with open(path, newline="") as f:
+        reader = csv.DictReader(line for line in f if line.strip()
+                                and not line.lstrip().startswith("#"))
+        columns = [c.strip() for c in (reader.fieldnames or [])]
+        if "phi" in columns and "phi_deg" in columns:
+            raise ValueError(f"{flag} {path}: give the column phi [rad] or phi_deg [deg], "
+                             f"not both")
+        known = [c for c in columns if c in PARAMETERS or c == "phi_deg"]
+        if not known:
+            raise ValueError(f"{flag} {path}: no soil parameter column; valid columns: "
+                             f"k [N/m^(2+n)], n [-], c [Pa], phi [rad] or phi_deg [deg], K [m]")
+        ignored = [c for c in columns if c not in known]
+        table = {("phi" if c == "phi_deg" else c): [] for c in known}
+        for line, raw in enumerate(reader, start=1):
+            row = {(k or "").strip(): v for k, v in raw.items()}
+            for c in known:
+                cell = (row.get(c) or "").strip()
+                try:
+                    value = float(cell)
+                except ValueError:
+                    raise ValueError(f"{flag} {path}, data row {line}, column {c!r}: "
+                                     f"{cell!r} is not a number") from None
+                name = "phi" if c == "phi_deg" else c
+                if c == "phi_deg":
+                    value = math.radians(value)
+                if not valid_mask(name, value):
+                    shown = f"{math.degrees(value):g} deg" if name == "phi" else \
+                        f"{value!r} {UNITS[name]}"
+                    raise ValueError(f"{flag} {path}, data row {line}, column {c!r}: {shown} "
+                                     f"is outside the valid range {_range_text(name)}"
+                                     f"{'' if name in ('phi', 'n') else ' ' + UNITS[name]}")
+                table[name].append(value)
+    rows = len(next(iter(table.values())))
+    if rows < 2:
+        raise ValueError(f"{flag} {path} has {rows} data row(s); a bootstrap needs at least 2")
+    return {k: np.array(v) for k, v in table.items()}, ignored
+
+
+def draw_bootstrap(mean: dict, table: dict, samples: int, rng: np.random.Generator,
+                   source: str = "") -> Draws:
+    """Bootstrap: ``rng.integers(0, rows, samples)`` picks measured rows with
+    replacement; parameters not in the table are the mean soil's.  The
+    deterministic reference is the soil with the table's column means."""
+    rows = len(next(iter(table.values())))
+    pick = rng.integers(0, rows, samples)
+    reference = dict(mean)
+    values = {}
+    for name in PARAMETERS:
+        if name in table:
+            values[name] = table[name][pick]
+            reference[name] = float(np.mean(table[name]))
+        else:
+            values[name] = np.full(samples, mean[name])
+    redraws = {name: 0 for name in PARAMETERS}
+    redraws["total"] = 0
+    return Draws(values, reference, redraws,
+                 {"kind": "bootstrap", "samples_file": source, "rows": rows,
+                  "columns": [n for n in PARAMETERS if n in table],
+                  "column_means": {n: reference[n] for n in PARAMETERS if n in table},
+                  "fixed": {n: mean[n] for n in PARAMETERS if n not in table}},
+                 rows=pick + 1)
+
+
+def make_soil(base: terrain.Soil, params: dict, name: str | None = None) -> terrain.Soil:
+    """The base soil with k, n, c, phi, K replaced (scalars or arrays; every other
+    field kept); a Bekker soil's kc, kphi are dropped (k is then the modulus at
+    the tire width)."""
+    return base.with_(k=params["k"], n=params["n"], c=params["c"], phi=params["phi"],
+                      K=params["K"], kc=None, kphi=None, name=name or base.name,
+                      source=f"monte carlo around {base.name}")
+
+
+# -- the steady state, vectorised over soils --------------------------------------
+
+def vehicle_steady_state(truck, soil: terrain.Soil, inflation, g: float = 9.81) -> dict:
+    """U, R, T and the ruts for a soil whose k, n, c, phi, K are arrays of shape
+    (N, 1), at inflation pressures of shape (P,) [Pa]: arrays (N, P).
+
+    U, R, T: ``vehicle.steady_state.solve_vehicle`` at slip 1 (it broadcasts over
+    array soils).  Ruts and ``drives_on``: :func:`driving_ruts`."""
+    from vehicle.steady_state import solve_vehicle
+    p = np.asarray(inflation, dtype=float)
+    v = solve_vehicle(truck, soil, p, slip=1.0, g=g)
+    shape = v.traction.shape
+    front, rear, drives_on = driving_ruts(truck, soil, p, g)
+    return {"circumferential_force_N": v.circumferential_force,
+            "rolling_resistance_N": v.rolling_resistance,
+            "traction_N": v.traction,
+            "rut_depth_front_m": np.broadcast_to(front, shape),
+            "rut_depth_rear_m": np.broadcast_to(rear, shape),
+            "drives_on": np.broadcast_to(drives_on, shape)}
+
+
+def driving_ruts(truck, soil: terrain.Soil, inflation, g: float = 9.81):
+    """Rut depth [m] after the front and after the rear wheels of the truck driving
+    on by itself (rope slack, T = 0), for array soils; the paper's model.
+
+    The pressure study (scenarios.study.driving_slip) finds this state by
+    interpolating T(s) on a slip grid, which costs a hundred vehicle solves per
+    soil.  Here it is solved directly: T = 0 means 2 U_f = 2 R_f + 2 R_r, and in
+    the paper's model sinkage and R do not depend on slip, so the same
+    fixed-point iteration as solve_vehicle (axle loads from the soil's pitch
+    moment, vehicle.steady_state.pitch_moment, with U_f = R_f + R_r) needs no
+    slip.  Returns ``(front, rear, drives_on)``: where the front wheels cannot
+    deliver that U_f at slip 0.99 (the truck cannot drive on by itself, which
+    driving_slip reports as an error) the ruts are NaN and drives_on False."""
+    from dataclasses import replace
+
+    from vehicle.steady_state import _ITERATIONS, pitch_moment
+    tire = truck.tire
+    p = np.asarray(inflation, dtype=float)
+    shape = np.broadcast(np.asarray(soil.k), p).shape
+    moment = np.zeros(shape)
+    for _ in range(_ITERATIONS):
+        front_load, rear_load = truck.axle_loads_under_pull(moment / truck.hitch_height, g)
+        if np.any(front_load <= 0):
+            raise ValueError("the soil's pitch moment lifts the front axle of the truck "
+                             "driving on (front axle load <= 0)")
+        front = terrain.solve_wheel(soil, tire, 0.5 * front_load, p, 0.99)
+        rear = terrain.solve_wheel(soil, tire, 0.5 * rear_load, p, 0.0,
+                                   rut_depth=front.rut_depth)
+        needed = front.rolling_resistance + rear.rolling_resistance   # U_f at T = 0
+        new = pitch_moment(replace(front, circumferential_force=needed), rear, 1.0,
+                           tire.diameter)
+        converged = np.all(np.abs(new - moment) <= 1e-12 * np.maximum(np.abs(new), 1.0))
+        moment = new
+        if converged:
+            break
+    drives_on = front.circumferential_force > needed
+    return (np.where(drives_on, front.rut_depth, math.nan),
+            np.where(drives_on, rear.rut_depth, math.nan), drives_on)
+
+
+def deterministic_steady(truck, soil: terrain.Soil, inflation: float) -> dict:
+    """The mean soil's values, by the same functions as the samples (scalar soil)."""
+    out = {k: float(v) for k, v in vehicle_steady_state(truck, soil, inflation).items()}
+    out["drives_on"] = bool(out["drives_on"])
+    return out
+
+
+def steady_chunk(job) -> dict:
+    """One chunk of the steady Monte Carlo (top-level, so it pickles for the
+    process pool and Dask): ``job = (truck, base_soil, params, pressures_Pa, first)``
+    with params arrays of one chunk's samples; returns the arrays (n, P)."""
+    truck, base, params, pressures, first = job
+    soil = make_soil(base, {k: np.asarray(v, dtype=float)[:, None] for k, v in params.items()})
+    try:
+        return vehicle_steady_state(truck, soil, np.asarray(pressures, dtype=float))
+    except ValueError as err:
+        # find the sample that fails, to name it
+        for i in range(len(params["k"])):
+            one = {k: float(v[i]) for k, v in params.items()}
+            try:
+                vehicle_steady_state(truck, make_soil(base, one), np.asarray(pressures))
+            except ValueError as single:
+                raise ValueError(f"sample {first + i} ({_describe(one)}): {single}") from None
+        raise ValueError(f"samples {first}..{first + len(params['k']) - 1} (each alone "
+                         f"solves; vehicle.steady_state.solve_vehicle must broadcast over "
+                         f"soils with array fields): {err}") from None
+
+
+def _describe(params: dict) -> str:
+    return ", ".join(f"{k} = {params[k]:.6g}" for k in PARAMETERS)
+
+
+# -- the tow test, one run per sample and pressure --------------------------------
+
+def tow_job(job) -> dict:
+    """One tow test (top-level for the executors): ``job = (settings, label)``;
+    returns the summary's U, R, T, ruts (NaN where the summary has None) and
+    whether the truck stopped, or ``{"error": ..., "kind": ...}`` when the run
+    fails."""
+    settings, label = job
+    from scenarios.tow_test import run_tow_test
+    from vehicle.binding import SimulationDiverged
+    try:
+        s = run_tow_test(settings, progress=False).summary
+    except SimulationDiverged as err:
+        return {"error": f"{label}: simulation stopped: {err}", "kind": "diverged"}
+    except ValueError as err:
+        return {"error": f"{label}: {err}", "kind": "input"}
+    row = {k: (math.nan if s[k] is None else float(s[k])) for k in QUANTITIES}
+    row["stopped"] = 1.0 if s["stopped"] else 0.0
+    return row
+
+
+class SampleFailed(RuntimeError):
+    """A tow-test run of one sample stopped (the time integration diverged)."""
+
+
+# -- the study --------------------------------------------------------------------
+
+@dataclass
+class MonteCarloSettings:
+    """What defines one Monte Carlo study (SI; pressures in Pa)."""
+
+    soil: terrain.Soil
+    pressures: tuple
+    samples: int
+    seed: int = 1
+    method: str = "steady"
+    spread: dict | None = None
+    samples_file: str | None = None
+    truck: object = None
+    soil_name: str = ""
+    table: dict | None = field(default=None, repr=False)
+
+    def __post_init__(self):
+        from vehicle.spec import MAN_451
+        if self.truck is None:
+            self.truck = MAN_451
+        if self.method not in METHODS:
+            raise ValueError(f"--method = {self.method!r} is unknown; valid methods: "
+                             f"{', '.join(METHODS)}")
+        if isinstance(self.samples, bool) or not isinstance(self.samples, (int, np.integer)) \
+                or not 1 <= self.samples <= MAX_SAMPLES:
+            raise ValueError(f"--samples = {self.samples!r} is outside the valid range "
+                             f"[1, {MAX_SAMPLES}]")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) \
+                or self.seed < 0:
+            raise ValueError(f"--seed = {self.seed!r} is outside the valid range "
+                             f"[0, inf) (an integer)")
+        if (self.spread is None) == (self.table is None):
+            raise ValueError("give the soil's spread with --spread NAME=VALUE ... or "
+                             "measured samples with --samples-file CSV (exactly one of them)")
+        if not self.pressures:
+            raise ValueError("--pressures: give at least one pressure")
+        for p in self.pressures:
+            self.truck.tire.check_inflation(p)
+        if len(set(self.pressures)) != len(self.pressures):
+            raise ValueError(f"--pressures = {[p / BAR for p in self.pressures]} repeats "
+                             f"a pressure")
+
+    def draw(self) -> Draws:
+        """The drawn soil parameters (deterministic for the seed)."""
+        rng = np.random.default_rng(self.seed)
+        mean = mean_parameters(self.soil, self.truck.tire.width)
+        if self.table is not None:
+            return draw_bootstrap(mean, self.table, self.samples, rng, self.samples_file or "")
+        return draw_normal(mean, self.spread, self.samples, rng)
+
+
+@dataclass
+class MonteCarloResult:
+    """``columns`` of samples.csv, ``percentiles`` (percentiles.json), the draws."""
+
+    settings: MonteCarloSettings
+    draws: Draws
+    columns: dict
+    deterministic: list
+    percentiles: dict
+
+
+def run_monte_carlo(settings: MonteCarloSettings, executor=None,
+                    progress: bool | None = None) -> MonteCarloResult:
+    """Draw the soils and run every sample at every pressure.
+
+    ``executor`` (scenarios.executor) runs the steady chunks or the tow tests;
+    None = in this process for the steady state, all cores for the tow test."""
+    draws = settings.draw()
+    pressures = np.asarray(settings.pressures, dtype=float)
+    N, P = draws.samples, len(pressures)
+    mean_soil = make_soil(settings.soil, draws.mean, name=settings.soil_name or
+                          settings.soil.name)
+    results = {q: np.empty((N, P)) for q in (*QUANTITIES, FLAGS[settings.method])}
+    if settings.method == "steady":
+        executor = executor or SerialExecutor()
+        jobs = []
+        for first in range(0, N, CHUNK_SAMPLES):
+            part = {k: v[first:first + CHUNK_SAMPLES] for k, v in draws.values.items()}
+            jobs.append((settings.truck, settings.soil, part, pressures, first))
+        bar = ProgressBar(len(jobs), label="monte carlo steady", enabled=progress)
+        done = 0
+        for index, chunk in executor.map(steady_chunk, jobs):
+            first = jobs[index][4]
+            for q in results:
+                results[q][first:first + len(jobs[index][2]["k"])] = chunk[q]
+            done += 1
+            bar.update(done)
+        bar.close()
+        deterministic = [deterministic_steady(settings.truck, mean_soil, float(p))
+                         for p in pressures]
+    else:
+        from scenarios.tow_test import TowTestSettings
+        executor = executor or make_executor()
+        name = settings.soil_name or settings.soil.name
+        jobs = []
+        for i in range(N):
+            one = {k: float(v[i]) for k, v in draws.values.items()}
+            soil = make_soil(settings.soil, one, name=f"{name} sample {i}")
+            for j, p in enumerate(pressures):
+                jobs.append((TowTestSettings(soil=soil, inflation=float(p), truck=settings.truck,
+                                             soil_name=f"{name} sample {i}"),
+                             f"sample {i} at {p / BAR:g} bar ({_describe(one)})"))
+        for j, p in enumerate(pressures):
+            jobs.append((TowTestSettings(soil=mean_soil, inflation=float(p), truck=settings.truck,
+                                         soil_name=name), f"mean soil at {p / BAR:g} bar"))
+        rows = [None] * len(jobs)
+        bar = ProgressBar(len(jobs), label=f"monte carlo tow test ({len(jobs)} runs)",
+                          enabled=progress)
+        done = 0
+        for index, row in executor.map(tow_job, jobs):
+            rows[index] = row
+            done += 1
+            bar.update(done)
+        bar.close()
+        failed = [r for r in rows if "error" in r]
+        if failed:
+            if any(r["kind"] == "diverged" for r in failed):
+                first = next(r for r in failed if r["kind"] == "diverged")
+                raise SampleFailed(f"{first['error']} ({len(failed)} of {len(jobs)} runs "
+                                   f"failed)")
+            raise ValueError(f"{failed[0]['error']} ({len(failed)} of {len(jobs)} runs failed)")
+        for i in range(N):
+            for j in range(P):
+                for q in results:
+                    results[q][i, j] = rows[i * P + j][q]
+        deterministic = [{k: v for k, v in r.items()} for r in rows[N * P:]]
+
+    columns = {"sample": np.repeat(np.arange(N), P)}
+    if draws.rows is not None:
+        columns["source_row"] = np.repeat(draws.rows, P)
+    for k in PARAMETERS:
+        columns[k] = np.repeat(draws.values[k], P)
+    columns["pressure_bar"] = np.tile(pressures / BAR, N)
+    flag = FLAGS[settings.method]
+    for q in results:
+        columns[q] = results[q].ravel().astype(float)
+    ok = columns[flag] == 1.0
+    # steady: a sample on which the truck cannot drive on by itself has no driving
+    # ruts (NaN), its U, R, T at standstill count; tow test: a run that did not reach
+    # the standstill has no test result, kept in samples.csv as it ended (NaN where
+    # its summary has no value) and left out of the percentiles
+    use = {q: (ok if settings.method == "tow-test" or q.startswith("rut") else
+               np.ones(N * P, dtype=bool)) for q in QUANTITIES}
+    for q in QUANTITIES:
+        output.check_finite_columns({q: columns[q][use[q]]})
+    summary = percentile_summary(columns, pressures / BAR, deterministic, use)
+    summary.update({
+        "soil": settings.soil_name or settings.soil.name, "method": settings.method,
+        "seed": int(settings.seed), "samples": int(N), "truck": settings.truck.name,
+        "slip": 1.0 if settings.method == "steady" else "tow test (to standstill)",
+        "distribution": draws.distribution, "redraws": draws.redraws,
+        "deterministic_soil": draws.mean,
+        "std_ddof": 1, "percentile_method": "numpy.percentile, method 'linear'"})
+    bad = sorted({int(i) for i in columns["sample"][~ok]})
+    if settings.method == "tow-test":
+        summary["runs_not_stopped"] = int(np.sum(~ok))
+        summary["not_stopped_samples"] = bad
+        summary["percentiles_over"] = "tow-test runs that reached the standstill (stopped = 1)"
+    else:
+        summary["cases_not_driving_on"] = int(np.sum(~ok))
+        summary["not_driving_on_samples"] = bad
+        summary["percentiles_over"] = ("U, R, T: every sample; ruts: the samples on which the "
+                                       "truck drives on by itself (drives_on = 1)")
+    return MonteCarloResult(settings, draws, columns, deterministic, summary)
+
+
+def percentile_summary(columns: dict, pressures_bar, deterministic: list,
+                       use=None) -> dict:
+    """Per pressure and quantity over the rows ``use`` (a mask, or a mask per
+    quantity; default all): n, mean, std (ddof 1; 0 for one sample), p5 ... p95
+    (None for n = 0), and the deterministic mean-soil value (None if undefined)."""
+    per = []
+    p_col = np.asarray(columns["pressure_bar"])
+    if use is None:
+        use = np.ones(p_col.size, dtype=bool)
+    if not isinstance(use, dict):
+        use = {q: np.asarray(use, dtype=bool) for q in QUANTITIES}
+    for j, p in enumerate(pressures_bar):
+        entry = {"pressure_bar": float(p)}
+        for q in QUANTITIES:
+            x = np.asarray(columns[q])[(p_col == p) & use[q]]
+            stats = {"n": int(x.size)}
+            if x.size:
+                stats["mean"] = float(np.mean(x))
+                stats["std"] = float(np.std(x, ddof=1)) if x.size > 1 else 0.0
+                for key, pct in PERCENTILES.items():
+                    stats[key] = float(np.percentile(x, pct))
+            else:
+                stats.update({key: None for key in STATISTICS})
+            d = deterministic[j].get(q)
+            stats["deterministic"] = float(d) if d is not None and math.isfinite(d) else None
+            entry[q] = stats
+        for flag in FLAGS.values():
+            if flag in deterministic[j]:
+                entry[f"deterministic_{flag}"] = bool(deterministic[j][flag])
+        per.append(entry)
+    return {"pressures_bar": [float(p) for p in pressures_bar], "per_pressure": per}
+
+
+# -- outputs ----------------------------------------------------------------------
+
+def write_samples_csv(path, columns: dict) -> None:
+    """samples.csv: integer columns (sample, source_row) as integers, the rest as
+    Python float reprs (round-trip exact)."""
+    integer = {"sample", "source_row"}
+    names = list(columns)
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(names)
+        arrays = [np.asarray(columns[n]) for n in names]
+        for row in zip(*arrays):
+            w.writerow([int(v) if n in integer else repr(float(v)) for n, v in zip(names, row)])
+
+
+def spread_figure(summary: dict, path, title: str) -> None:
+    """U, R, T [kN] against pressure: p5-p95 (light) and p25-p75 (dark) bands and
+    bars, the median, and the deterministic mean-soil value."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    per = sorted(summary["per_pressure"], key=lambda e: e["pressure_bar"])
+    p = np.array([e["pressure_bar"] for e in per])
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.4), sharex=True)
+    labels = (("circumferential_force_N", "U, circumferential force"),
+              ("rolling_resistance_N", "R, rolling resistance"),
+              ("traction_N", "T, traction"))
+    width = 0.04 * max(float(np.ptp(p)), 1.0)
+    for ax, (q, label) in zip(axes, labels):
+        s = {k: np.array([math.nan if e[q][k] is None else e[q][k] for e in per],
+                         dtype=float) / 1e3 for k in (*STATISTICS, "deterministic")}
+        if len(p) > 1:
+            ax.fill_between(p, s["p5"], s["p95"], color="#9dc3e6", alpha=0.45,
+                            label="p5–p95")
+            ax.fill_between(p, s["p25"], s["p75"], color="#2e75b6", alpha=0.45,
+                            label="p25–p75")
+        ax.vlines(p, s["p5"], s["p95"], color="#1f4e79", lw=1.2,
+                  label=None if len(p) > 1 else "p5–p95")
+        for x, lo, hi in zip(p, s["p25"], s["p75"]):
+            ax.add_patch(plt.Rectangle((x - width / 2, lo), width, hi - lo, color="#1f4e79",
+                                       alpha=0.7, lw=0))
+        ax.plot(p, s["p50"], "o-", color="#1f4e79", ms=4, label="median")
+        ax.plot(p, s["deterministic"], "kx--", ms=8, lw=1, label="mean soil (deterministic)")
+        ax.set_title(label)
+        ax.set_xlabel("inflation pressure [bar]")
+        ax.set_ylabel("force [kN]")
+        ax.grid(True, alpha=0.3)
+        ax.set_xlim(p.min() - 3 * width, p.max() + 3 * width)
+    axes[0].legend(fontsize=7, loc="best")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def write_monte_carlo(result: MonteCarloResult, out_dir) -> None:
+    """samples.csv, percentiles.json and spread.png into ``out_dir``, whole or not at all."""
+    s = result.percentiles
+    kind = s["distribution"]["kind"]
+    what = ("bootstrap of " + Path(s["distribution"]["samples_file"]).name if kind == "bootstrap"
+            else "spread " + ", ".join(f"{k} {v:g}" for k, v in
+                                       s["distribution"]["relative_sd"].items() if v))
+    title = (f"{s['truck'].split(',')[0]} on {s['soil']}, {s['method']}: {s['samples']} samples "
+             f"({what or 'no spread'}), seed {s['seed']}")
+    if s.get("runs_not_stopped"):
+        title += (f"; {s['runs_not_stopped']} run(s) without standstill left out of the "
+                  f"bands")
+    with output.atomic_directory(out_dir) as tmp:
+        write_samples_csv(tmp / "samples.csv", result.columns)
+        output.write_json(tmp / "percentiles.json", s)
+        spread_figure(s, tmp / "spread.png", title)
+
+
+# -- command line -----------------------------------------------------------------
+
+def add_parser(sub) -> None:
+    """Register ``softsoil monte-carlo``."""
+    p = sub.add_parser("monte-carlo", help="U, R, T and ruts with the spread of the soil "
+                                           "(steady state or tow test per sample)",
+                       description=__doc__.split("\n\n")[1])
+    p.add_argument("--soil", default="loam", help="mean soil: registry name or from "
+                                                  "--soil-file (default loam)")
+    p.add_argument("--soil-file", help="TOML file with [soil.NAME] tables in SI units")
+    p.add_argument("--samples", type=int, default=200, help="number of drawn soils "
+                                                            "(default 200)")
+    p.add_argument("--seed", type=int, default=1, help="seed of numpy.random.default_rng "
+                                                       "(default 1)")
+    p.add_argument("--pressures", nargs="+", type=float, default=[7.5, 2.5, 1.5],
+                   help="inflation pressures [bar] (default 7.5 2.5 1.5)")
+    p.add_argument("--spread", nargs="+", metavar="NAME=VALUE",
+                   help="relative standard deviations (sd / mean) of k, n, c, phi, K, e.g. "
+                        "k=0.15 n=0.05 c=0.2 phi=0.1 K=0.2; unnamed ones: no spread")
+    p.add_argument("--samples-file", help="CSV of measured soil samples (SI columns k, n, "
+                                          "c, phi or phi_deg, K), bootstrap-resampled")
+    p.add_argument("--method", default="steady", choices=METHODS,
+                   help="steady: vehicle steady state at full slip, vectorised (default); "
+                        "tow-test: the time-domain tow test per sample")
+    p.add_argument("--workers", type=int, help="worker processes (default: tow-test all "
+                                               "cores, steady this process)")
+    p.add_argument("--dask", metavar="ADDRESS", help="run on this Dask scheduler instead")
+    p.add_argument("--out", required=True, help="output folder (replaced whole)")
+    p.add_argument("--truck-file", help="truck TOML (default: the MAN 451)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(run=run_command)
+
+
+def settings_from_args(args) -> MonteCarloSettings:
+    """MonteCarloSettings from parsed arguments (bar -> Pa here)."""
+    from scenarios.cli import check_pressure_bar, resolve_soils
+    from vehicle.spec import MAN_451, TruckSpec
+    truck = TruckSpec.from_toml(args.truck_file) if args.truck_file else MAN_451
+    soil = resolve_soils([args.soil], args.soil_file)[args.soil]
+    pressures = tuple(check_pressure_bar(p, truck.tire, "--pressures") for p in args.pressures)
+    if args.spread is not None and args.samples_file:
+        raise ValueError("--spread and --samples-file exclude each other: give one of them")
+    table = None
+    if args.samples_file:
+        table, ignored = read_samples_file(args.samples_file)
+        if ignored:
+            print(f"softsoil monte-carlo: note: --samples-file columns ignored: "
+                  f"{', '.join(ignored)}", file=sys.stderr)
+    spread = parse_spread(args.spread) if args.spread is not None else None
+    return MonteCarloSettings(soil=soil, pressures=pressures, samples=args.samples,
+                              seed=args.seed, method=args.method, spread=spread,
+                              samples_file=args.samples_file, truck=truck,
+                              soil_name=args.soil, table=table)
+
+
+def run_command(args) -> int:
+    """``softsoil monte-carlo``: draw, run, write, print the percentiles."""
+    settings = settings_from_args(args)
+    if args.workers is not None and not 1 <= args.workers <= 1024:
+        raise ValueError(f"--workers = {args.workers} is outside the valid range [1, 1024]")
+    executor = None
+    if args.dask or args.workers is not None:
+        executor = make_executor(args.workers, args.dask)
+    try:
+        result = run_monte_carlo(settings, executor,
+                                 progress=False if args.no_progress else None)
+    except SampleFailed as err:
+        print(f"softsoil monte-carlo: {err}; nothing written", file=sys.stderr)
+        return 3
+    finally:
+        if hasattr(executor, "close"):
+            executor.close()
+    write_monte_carlo(result, args.out)
+    s = result.percentiles
+    print(f"{s['soil']}, {s['method']}, {s['samples']} samples, seed {s['seed']}, "
+          f"{s['redraws']['total']} redraws")
+    if s.get("runs_not_stopped"):
+        print(f"warning: {s['runs_not_stopped']} tow-test run(s) did not reach the standstill "
+              f"(samples {_list(s['not_stopped_samples'])}); they are in samples.csv with "
+              f"stopped = 0 and left out of the percentiles", file=sys.stderr)
+    if s.get("cases_not_driving_on"):
+        print(f"warning: on {s['cases_not_driving_on']} sample x pressure case(s) the truck "
+              f"cannot drive on by itself (samples {_list(s['not_driving_on_samples'])}): "
+              f"no ruts (NaN, drives_on = 0), left out of the rut percentiles",
+              file=sys.stderr)
+
+    def kn(value):
+        return "n/a" if value is None else f"{value / 1e3:.2f}"
+
+    for e in s["per_pressure"]:
+        text = "  ".join(f"{sym} {kn(e[q]['p50']):>6} kN [{kn(e[q]['p5'])}, {kn(e[q]['p95'])}]"
+                         for sym, q in (("U", "circumferential_force_N"),
+                                        ("R", "rolling_resistance_N"), ("T", "traction_N")))
+        print(f"{e['pressure_bar']:4g} bar  median [p5, p95]: {text}")
+    print(f"-> {args.out}/samples.csv, percentiles.json, spread.png")
+    return 0
+
+
+def _list(items, most: int = 10) -> str:
+    shown = ", ".join(map(str, items[:most]))
+    return shown + (f" and {len(items) - most} more" if len(items) > most else "")
+
+
+def main(argv=None) -> int:
+    """``python -m scenarios.monte_carlo ...``: the same as ``softsoil monte-carlo``."""
+    from scenarios.cli import main as cli_main
+    return cli_main(["monte-carlo", *(sys.argv[1:] if argv is None else argv)])
+
+
+if __name__ == "__main__":
+    sys.exit(main())
