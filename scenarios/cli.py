@@ -140,12 +140,19 @@ def _warn_deflection(rows, tire=None) -> None:
 
 # -- entry point ---------------------------------------------------------------
 
+class OneLineParser(argparse.ArgumentParser):
+    """argparse that reports a usage error as one line on stderr, exit status 2."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every sub-command."""
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="softsoil", description="A truck on soft ground: the IKK wheel-soil model, "
                                      "the MAN 451 in Exudyn, and the towrope braking test.")
-    sub = parser.add_subparsers(dest="command", required=True)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
     _steady_parser(sub)
     for register in _extra_commands():
         register(sub)
@@ -163,9 +170,16 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
+        if getattr(args, "out", None):
+            from scenarios.output import check_target
+            check_target(args.out)
         return args.run(args)
     except ValueError as err:
         print(f"softsoil {args.command}: error: {err}", file=sys.stderr)
+        return 2
+    except OSError as err:   # a folder given as a file, a path that cannot be written ...
+        where = f": {err.filename}" if getattr(err, "filename", None) else ""
+        print(f"softsoil {args.command}: error: {err.strerror or err}{where}", file=sys.stderr)
         return 2
 
 

@@ -14,6 +14,34 @@ from pathlib import Path
 import numpy as np
 
 
+#: files or folders one of which every softsoil output folder holds
+OUTPUT_MARKERS = ("summary.json", "log.csv", "study.csv", "runs", "fit.json",
+                  "percentiles.json", "samples.csv")
+
+
+def check_target(target: str | Path) -> Path:
+    """Check before any work that ``target`` can become an output folder: not an
+    existing file, not a non-empty folder that softsoil did not write (it would be
+    replaced whole), and its parent writable.  Raises ValueError naming the path."""
+    target = Path(target)
+    if target.exists() and not target.is_dir():
+        raise ValueError(f"--out = {str(target)!r} is an existing file, not a folder")
+    if target.is_dir() and any(target.iterdir()) and \
+            not any((target / m).exists() for m in OUTPUT_MARKERS):
+        raise ValueError(f"--out = {str(target)!r} is a folder with other content; softsoil "
+                         f"replaces its output folders whole, so give a new or a softsoil "
+                         f"output folder")
+    parent = target.parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise ValueError(f"--out = {str(target)!r}: cannot create {str(parent)!r} "
+                         f"({err.strerror})") from None
+    if not os.access(parent, os.W_OK):
+        raise ValueError(f"--out = {str(target)!r}: {str(parent)!r} is not writable")
+    return target
+
+
 @contextmanager
 def atomic_directory(target: str | Path):
     """Yield a fresh temporary folder; on success it replaces ``target`` (an older

@@ -77,6 +77,8 @@ def read_record(path) -> dict:
             raise ValueError(f"replay record {path}: column {head.strip()!r} has no unit; "
                              f"write it as 'name [unit]' in SI, e.g. 'speed [m/s]'")
         name, unit = m.group(1), " ".join(m.group(2).split())
+        if name in names:
+            raise ValueError(f"replay record {path}: column {name!r} appears twice")
         if name in COLUMNS and unit != COLUMNS[name][0]:
             raise ValueError(f"replay record {path}: column {name!r} is in [{unit}], "
                              f"must be SI [{COLUMNS[name][0]}]")
@@ -105,10 +107,11 @@ def read_record(path) -> dict:
     bad = np.flatnonzero(np.diff(t) <= 0)
     if bad.size:
         raise ValueError(f"replay record {path}: time is not strictly increasing at data row "
-                         f"{int(bad[0]) + 3} ({t[bad[0]]!r} s then {t[bad[0] + 1]!r} s)")
+                         f"{int(bad[0]) + 3} ({float(t[bad[0]])!r} s then "
+                         f"{float(t[bad[0] + 1])!r} s)")
     for n, (lo, hi) in RANGES.items():
         if n in record and (np.min(record[n]) < lo or np.max(record[n]) > hi):
-            v = record[n][np.argmax((record[n] < lo) | (record[n] > hi))]
+            v = float(record[n][np.argmax((record[n] < lo) | (record[n] > hi))])
             raise ValueError(f"replay record {path}: column {n!r} has {v!r} "
                              f"{COLUMNS[n][0]}, outside the plausible range [{lo:g}, {hi:g}]")
     return record
@@ -155,7 +158,9 @@ def run_replay(settings, record: dict, progress=None):
     wall = time.perf_counter() - t0
     log = tow_test.log_columns(sim)
     output.check_finite_columns(log)
-    summary = tow_test.summarise(settings, log, contact, steady, float(log["time"][-1]), wall)
+    events = {k: getattr(sim, k) for k in sim.EVENTS}
+    summary = tow_test.summarise(settings, log, contact, steady, float(log["time"][-1]), wall,
+                                 events)
     summary["replay"] = {"errors": compare(record, log),
                          "record_columns": sorted(record)}
     return tow_test.TowTestRun(settings, log, summary, steady.slip, steady.traction,

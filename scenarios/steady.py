@@ -67,7 +67,7 @@ def paper_table(soils, tire, wheel_loads: dict, slip: float, closure: str,
                 for attr in PERCENT_OF:
                     base = float(getattr(ref, attr))
                     row[f"{attr}_pct"] = 100.0 * (float(getattr(r, attr)) / base - 1.0) \
-                        if base != 0 else math.nan
+                        if base != 0 else None   # no reference to compare with (JSON null)
                 rows.append(row)
     return rows
 
@@ -86,7 +86,12 @@ def format_paper_table(rows: list[dict], slip: float, closure: str) -> str:
             f"{r['sinkage'] * 100:6.2f} {r['deflection'] * 100:6.2f} "
             f"{r['contact_length'] * 100:6.1f} {r['surrogate_diameter']:5.2f} "
             f"{r['rolling_resistance'] / 1e3:6.2f} {r['circumferential_force'] / 1e3:6.2f} "
-            f"{r['drawbar_pull'] / 1e3:6.2f} {r['sinkage_pct']:+6.1f} "
-            f"{r['rolling_resistance_pct']:+6.1f} {r['circumferential_force_pct']:+6.1f} "
-            f"{r['drawbar_pull_pct']:+6.1f}{flag}")
+            f"{r['drawbar_pull'] / 1e3:6.2f} {_pct(r['sinkage_pct'])} "
+            f"{_pct(r['rolling_resistance_pct'])} {_pct(r['circumferential_force_pct'])} "
+            f"{_pct(r['drawbar_pull_pct'])}{flag}")
     return "\n".join(lines)
+
+
+def _pct(value) -> str:
+    """A % change for the table, or "-" where there is no reference."""
+    return f"{value:+6.1f}" if value is not None else f"{'-':>6}"

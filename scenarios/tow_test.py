@@ -393,12 +393,14 @@ def settings_from_args(args) -> TowTestSettings:
     if distance is None and args.brake_start is None:
         distance = DEFAULT_BRAKE_DISTANCE
     if distance is not None:
-        distance = check("--brake-distance", distance, 0.0, 1e4, "m")
+        # the rear wheels must have run in the front ruts before braking
+        distance = check("--brake-distance", distance, truck.wheelbase + 1.0, 1e4, "m")
     start = None if args.brake_start is None else check("--brake-start", args.brake_start,
                                                         0.0, max_time, "s")
     rate = check("--brake-rate", args.brake_rate, 0.0, 1e8, "N/s", low_open=True)
     drive_off = check("--drive-off-time", args.drive_off_time, 0.0, max_time, "s")
-    hold = check("--hold", args.hold, 0.0, 100.0, "s")
+    # the end values are averaged over END_WINDOW seconds of standstill
+    hold = check("--hold", args.hold, END_WINDOW, 100.0, "s")
     step = check("--step", args.step, 0.0, 0.1, "s", low_open=True)
     brake = replace(BrakeTruck(), start_distance=distance, start_time=start, force_rate=rate)
     return TowTestSettings(soil=soil, inflation=check_pressure_bar(args.pressure, truck.tire),

@@ -76,7 +76,7 @@ class Soil:
         check_range("soil.n", self.n, 0.0, 2.0, "-", low_open=True)
         check_range("soil.c", self.c, 0.0, 1e6, "Pa")
         check_range("soil.phi", self.phi, 0.0, math.radians(60.0), "rad", high_open=True)
-        check_range("soil.K", self.K, 0.0, 1.0, "m", low_open=True)
+        check_range("soil.K", self.K, 1e-4, 1.0, "m")
         check_range("soil.gamma", self.gamma, 0.0, 3e4, "N/m^3", low_open=True)
         check_range("soil.reload_base", self.reload_base, 0.0, 1e13, "N/m^3", low_open=True)
         check_range("soil.reload_slope", self.reload_slope, 0.0, 1e13, "N/m^4")
@@ -170,6 +170,9 @@ def soil_from_mapping(name: str, table: dict) -> Soil:
     """Soil from a TOML table in SI (keys ``k n c phi K`` and optional ``gamma``,
     ``reload_slope``, ``source``; ``phi_deg`` may replace ``phi``; ``kc`` + ``kphi``
     + ``width`` may replace ``k``)."""
+    if not isinstance(table, dict):
+        raise ValueError(f"soil {name!r}: expected a table [soil.{name}] of keys, got "
+                         f"{type(table).__name__} {table!r}")
     table = dict(table)
     if "phi_deg" in table:
         if "phi" in table:
@@ -187,8 +190,12 @@ def soil_from_mapping(name: str, table: dict) -> Soil:
     values = {key: (_number(name, key, v) if key != "source" else str(v))
               for key, v in table.items()}
     values.setdefault("source", "user file")
+    if width is None and ("kc" in values or "kphi" in values):
+        raise ValueError(f"soil {name!r}: kc and kphi need the width [m] they were "
+                         f"folded at (key 'width'); or give k alone")
     if width is not None:
-        values.pop("k", None)
+        if "k" in values:
+            raise ValueError(f"soil {name!r}: give k, or kc + kphi + width, not both")
         return Soil.from_bekker(width=_number(name, "width", width), name=name, **values)
     return Soil(name=name, **values)
 
@@ -197,10 +204,10 @@ def load_soils(path: str | Path) -> dict[str, Soil]:
     """Read soils from a TOML file with one ``[soil.NAME]`` table per soil (SI units)."""
     path = Path(path)
     try:
-        data = tomllib.loads(path.read_text())
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise ValueError(f"soil file {str(path)!r} does not exist") from None
-    except tomllib.TOMLDecodeError as err:
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
         raise ValueError(f"soil file {str(path)!r} is not valid TOML: {err}") from None
     tables = data.get("soil")
     if not isinstance(tables, dict) or not tables:

@@ -280,7 +280,7 @@ def test_cli_bad_record_is_one_line_exit_2_and_nothing_written(tmp_path, capsys,
         p.write_text("# test record\n" + content)
     out = tmp_path / "out"
     out.mkdir()
-    (out / "old.txt").write_text("from an earlier run")
+    (out / "fit.json").write_text("{}")   # an earlier run's output folder
     code = cli.main(["fit-soil", "--plates", str(p), "--shear", str(fit_soil.EXAMPLE_SHEAR),
                      "--out", str(out)])
     captured = capsys.readouterr()
@@ -288,7 +288,7 @@ def test_cli_bad_record_is_one_line_exit_2_and_nothing_written(tmp_path, capsys,
     assert captured.err.startswith("softsoil fit-soil: error: ")
     assert message.format(p=p) in captured.err
     assert len(captured.err.strip().splitlines()) == 1
-    assert [f.name for f in out.iterdir()] == ["old.txt"]
+    assert [f.name for f in out.iterdir()] == ["fit.json"]
     assert [f.name for f in tmp_path.iterdir() if f.name.startswith(".out")] == []
 
 

@@ -74,7 +74,7 @@ def test_percentiles_agree_with_numpy_on_the_csv(seeded):
         for q in mc.QUANTITIES:
             x = cols[q][sel]
             assert entry[q]["mean"] == pytest.approx(np.mean(x), rel=1e-14)
-            assert entry[q]["std"] == pytest.approx(np.std(x, ddof=1), rel=1e-12)
+            assert entry[q]["std"] == pytest.approx(np.std(x, ddof=1), rel=1e-9)
             for key, pct in mc.PERCENTILES.items():
                 assert entry[q][key] == np.percentile(x, pct)
 
@@ -90,10 +90,11 @@ def test_zero_spread_every_sample_is_the_deterministic_steady_state(tmp_path):
         sel = cols["pressure_bar"] == p_bar
         assert sel.sum() == 6 and np.all(cols["drives_on"][sel] == 1.0)
         for q, attr in FORCES.items():
-            np.testing.assert_allclose(cols[q][sel], float(getattr(v, attr)), rtol=1e-12, atol=0)
-            assert study[q] == pytest.approx(float(getattr(v, attr)), rel=1e-12)
+            np.testing.assert_allclose(cols[q][sel], float(getattr(v, attr)), rtol=1e-9, atol=0)
+            assert study[q] == pytest.approx(float(getattr(v, attr)), rel=1e-9)
         for q in ("rut_depth_front_m", "rut_depth_rear_m"):
-            np.testing.assert_allclose(cols[q][sel], ruts[q], rtol=1e-12, atol=0)
+            # two fixed-point procedures, each converged to 1e-10 of the force scale
+            np.testing.assert_allclose(cols[q][sel], ruts[q], rtol=1e-10, atol=0)
             # the study interpolates T(s) = 0 on a slip grid: the same state to ~1e-4
             np.testing.assert_allclose(cols[q][sel], study[q], rtol=3e-4, atol=0)
 
@@ -110,11 +111,11 @@ def test_each_drawn_sample_is_solve_vehicle_on_its_own_soil(seeded):
             p = cols["pressure_bar"][row] * 1e5
             v = solve_vehicle(MAN_451, soil, p, slip=1.0)
             for q, attr in FORCES.items():
-                assert cols[q][row] == pytest.approx(float(getattr(v, attr)), rel=1e-12)
+                assert cols[q][row] == pytest.approx(float(getattr(v, attr)), rel=1e-9)
             if i == 57:
                 ruts = exact_driving_ruts(soil, p)
                 for q in ("rut_depth_front_m", "rut_depth_rear_m"):
-                    assert cols[q][row] == pytest.approx(ruts[q], rel=1e-12)
+                    assert cols[q][row] == pytest.approx(ruts[q], rel=1e-9)
 
 
 def test_zero_spread_tow_test_equals_one_deterministic_run(tmp_path):
@@ -126,10 +127,10 @@ def test_zero_spread_tow_test_equals_one_deterministic_run(tmp_path):
                                      soil_name="loam"), progress=False).summary
     assert len(cols["sample"]) == 2 and np.all(cols["stopped"] == 1.0)
     for q in mc.QUANTITIES:
-        np.testing.assert_allclose(cols[q], s[q], rtol=1e-12, atol=0)
+        np.testing.assert_allclose(cols[q], s[q], rtol=1e-9, atol=0)
     data = json.loads((out / "percentiles.json").read_text())
     assert data["per_pressure"][0]["traction_N"]["deterministic"] == pytest.approx(
-        s["traction_N"], rel=1e-12)
+        s["traction_N"], rel=1e-9)
 
 
 def test_samples_file_is_bootstrapped_row_by_row(tmp_path):

@@ -132,11 +132,19 @@ def solve_vehicle(spec: TruckSpec, soil: terrain.Soil, inflation, slip=1.0,
                                    rut_depth=front.rut_depth, model=model)
         new = 2.0 * front.drawbar_pull - 2.0 * rolling * rear.rolling_resistance
         new_moment = pitch_moment(front, rear, rolling, tire.diameter)
-        converged = np.all(np.abs(new - pull) <= 1e-12 * np.maximum(np.abs(new), 1.0)) and \
-            np.all(np.abs(new_moment - moment) <= 1e-12 * np.maximum(np.abs(new_moment), 1.0))
+        # converged to the rounding level of the wheel forces (the roots are solved to
+        # ~1e-14 relative, so differences below 1e-10 of the force scale are noise)
+        scale = np.abs(front.circumferential_force) + np.abs(front.rolling_resistance) \
+            + np.abs(rear.rolling_resistance) + 1.0
+        converged = np.all(np.abs(new - pull) <= 1e-10 * scale) and \
+            np.all(np.abs(new_moment - moment) <= 1e-10 * scale * spec.tire.diameter)
         pull, moment = new, new_moment
         if converged:
             break
+    else:
+        raise ValueError(f"vehicle steady state did not converge in {_ITERATIONS} iterations "
+                         f"(rope pull {np.max(np.abs(pull)):.4g} N): the axle loads react too "
+                         f"strongly to the pull for this truck and soil")
     front_load, rear_load = spec.axle_loads_under_pull(pull + moment / spec.hitch_height, g)
     return VehicleSteadyState(
         slip=slip, inflation=inflation, traction=pull,
