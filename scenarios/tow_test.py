@@ -75,6 +75,10 @@ class TowTestSettings:
         above 0.9).
     model : str
         Wheel-soil model, ``"paper"`` (default) or ``"extended"`` (terrain.models).
+    drive_in : bool
+        The truck has driven in from behind its start and stands in its own ruts
+        (default True; SoftSoilContact.drive_in): the rear wheels start in the front
+        ruts, as on the test track, instead of pushing through fresh soil.
     """
 
     soil: terrain.Soil
@@ -88,6 +92,7 @@ class TowTestSettings:
     max_time: float = 120.0
     standstill_speed: float = 0.05
     model: str = "paper"
+    drive_in: bool = True
     soil_name: str = field(default="", compare=False)
 
     def __post_init__(self):
@@ -287,8 +292,9 @@ def build_model(settings: TowTestSettings, replay=None):
                               x_min=-settings.truck.wheelbase - 10.0,
                               x_max=max(400.0, 1.2 * v_max * settings.max_time + 10.0))
     contact = ground.bind(setups)
-    heights = static_wheel_heights(settings.truck,
-                                   lambda i, F: ground.static_penetration(setups[i], F))
+    if settings.drive_in:
+        contact.drive_in(settings.truck.static_wheel_loads())
+    heights = static_wheel_heights(settings.truck, contact.static_penetration)
     model = TruckModel(settings.truck, contact, heights, tow=settings.rope,
                        brake=settings.brake, replay=replay,
                        drive_off_time=settings.drive_off_time,
@@ -376,6 +382,9 @@ def add_parser(sub) -> None:
     p.add_argument("--step", type=float, default=Integration.step,
                    help=f"time step [s] (default {Integration.step:g})")
     p.add_argument("--replay", help="CSV record with time, speed, omega_front (SI) to impose")
+    p.add_argument("--fresh-start", action="store_true",
+                   help="start on fresh soil (default: the truck has driven in and stands "
+                        "in its own ruts)")
     add_model_option(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(run=run_command)
@@ -407,7 +416,8 @@ def settings_from_args(args) -> TowTestSettings:
                            truck=truck, brake=brake,
                            integration=replace(Integration(), step=step),
                            drive_off_time=drive_off, hold_time=hold, max_time=max_time,
-                           model=args.model, soil_name=args.soil)
+                           model=args.model, drive_in=not args.fresh_start,
+                           soil_name=args.soil)
 
 
 def _cm(value) -> str:

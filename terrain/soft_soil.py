@@ -126,6 +126,7 @@ class SoftSoilContact:
         soil = terrain.soil
         self.terrain = terrain
         self.names = [w.name for w in setups]
+        self.setups = list(setups)
         self.cells = int(math.ceil((terrain.x_max - terrain.x_min) / terrain.cell_size)) + 1
         lanes = _assign_lanes(setups)
         self.wheels = []
@@ -159,6 +160,36 @@ class SoftSoilContact:
         """(x [m], rut depth [m]) arrays of the rut left behind by wheel ``wheel``."""
         x = self.terrain.x_min + self.terrain.cell_size * np.arange(self.cells)
         return x, np.asarray(self.layers[wheel])
+
+    def drive_in(self, loads, model=None) -> None:
+        """Lay the ruts of the wheels having driven in from behind their start: behind
+        each wheel's initial x, its layer holds its steady-state rut at its static
+        ``loads`` [N] (one per wheel; multi-pass for the following wheels), so a truck
+        starting from rest stands in its own ruts as after a drive-in (MODEL.md
+        multi-pass).  Only cells not yet written are set."""
+        from terrain.steady_state import solve_wheel
+        order = sorted(range(len(self.wheels)), key=lambda i: self.wheels[i].reads is not None)
+        for i in order:                       # front wheels first: the others read them
+            setup = self.setups[i]
+            h1 = self.prior_rut_depth(i, setup.longitudinal_position)
+            r = solve_wheel(self.terrain.soil, setup.tire, loads[i], setup.inflation, 0.0,
+                            rut_depth=h1, model=model or self.terrain.options)
+            end = self._cell(i, setup.longitudinal_position)
+            layer = self.layers[i]
+            depth = float(r.rut_depth)
+            for j in range(end):
+                if layer[j] == 0.0:
+                    layer[j] = depth
+
+    def static_penetration(self, wheel: int, load: float) -> float:
+        """Penetration [m] below z = 0 of wheel ``wheel`` at rest at its initial x under
+        ``load`` [N]: the rut it stands in, plus its sinkage and deflection there."""
+        from terrain.steady_state import solve_wheel
+        setup = self.setups[wheel]
+        h1 = self.prior_rut_depth(wheel, setup.longitudinal_position)
+        r = solve_wheel(self.terrain.soil, setup.tire, load, setup.inflation, 0.0,
+                        rut_depth=h1, model=self.terrain.options)
+        return float(h1 + r.sinkage + r.deflection)
 
     def prior_rut_depth(self, wheel: int, x: float) -> float:
         """Depth [m] of the rut wheel ``wheel`` runs in at ``x`` [m] (0 on fresh soil)."""

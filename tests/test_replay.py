@@ -45,11 +45,13 @@ def test_bad_record_via_cli_is_one_line_exit_2_nothing_written(tmp_path, capsys)
 
 
 def test_replaying_softsoils_own_record_reproduces_it(tmp_path):
-    """The example record is the default forward tow test; imposing its speed and
+    """A record made now from the default forward tow test: imposing its speed and
     front-wheel speed must give back its drive torque and rope force (RMS within 3 %
     of their peaks) and its ruts (within 2 mm)."""
+    record = tmp_path / "record.csv"
+    replay.make_example_record(record)
     out = tmp_path / "replay"
-    assert cli.main(["tow-test", "--replay", str(replay.EXAMPLE_RECORD), "--out", str(out),
+    assert cli.main(["tow-test", "--replay", str(record), "--out", str(out),
                      "--no-progress"]) == 0
     errors = json.loads((out / "summary.json").read_text())["replay"]["errors"]
     assert errors["drive_torque"]["rms_relative_to_peak"] < 0.03
@@ -57,3 +59,8 @@ def test_replaying_softsoils_own_record_reproduces_it(tmp_path):
     assert errors["rut_depth_front"]["rms"] < 2e-3 and errors["rut_depth_rear"]["rms"] < 2e-3
     assert {p.name for p in out.iterdir()} == {"log.csv", "summary.json", "time_history.png",
                                                 "traction_slip.png"}
+
+
+def test_the_shipped_example_record_reads_and_says_it_is_not_measured():
+    assert "NOT measured data" in replay.EXAMPLE_RECORD.read_text().splitlines()[0]
+    assert replay.read_record(replay.EXAMPLE_RECORD)["time"].size > 100
