@@ -30,6 +30,8 @@ from scenarios.executor import make_executor
 from scenarios.progress import ProgressBar
 
 BAR = 1e5
+#: a soil comparison holds only if the changes differ by more than this [% points]
+COMPARISON_MARGIN_PCT = 1.0
 METHODS = ("time_domain", "steady_state")
 FORCES = ("circumferential_force_N", "rolling_resistance_N", "traction_N")
 COLUMNS = ("soil", "inflation_bar", "method", *FORCES, "rut_depth_front_m",
@@ -246,10 +248,12 @@ def statements(rows: list[dict]) -> list[dict]:
                                     ("rolling_resistance_N", "fall of R", -1),
                                     ("traction_N", "rise of T", 1)):
                 loam, sand = (_change(rows, s, method, key) for s in ("loam", "sand"))
-                out.append({"statement": f"the {word} is smaller on sand than on loam",
+                out.append({"statement": f"the {word} is smaller on sand than on loam (by more "
+                                     f"than {COMPARISON_MARGIN_PCT:g} % point)",
                             "method": method,
                             "numbers": f"loam {loam:+.1f} %, sand {sand:+.1f} %",
-                            "holds": bool(sign * sand < sign * loam and sign * sand > 0)})
+                            "holds": bool(sign * sand + COMPARISON_MARGIN_PCT < sign * loam
+                                          and sign * sand > 0)})
     exp = [r for r in rows if r["method"] == "experiment"]
     if exp:
         for r in exp:

@@ -98,6 +98,8 @@ def slip_sinkage_factor(sc: SoilConstants, slip):
     """z_j / z0 = 1 + S |s| [-]: sinkage grows with slip as soil is carried backwards
     (Lyasko, "Slip sinkage effect in soil-vehicle mechanics", J. Terramechanics 47
     (2010), in the linear form z = z0 + S s z0), S the soil's slip-sinkage coefficient.
-    The extra sinkage is excavated, not compacted under load: it deepens the rut and
-    the compaction resistance, the vertical equilibrium stays at z0."""
+    The extra sinkage does not carry load (the vertical equilibrium stays at z0); it
+    deepens the rut, and the compaction resistance is charged to the full depth z_j
+    (an assumption of this project: the soil moved backwards by the slip is
+    compacted again behind the wheel)."""
     return 1.0 + sc.slip_sinkage * abs(slip)

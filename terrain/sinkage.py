@@ -14,7 +14,7 @@ Vertical equilibrium on fresh soil (paper eq. 3-4, exponent restored in MODEL.md
     F_z = 2/(n+2) B k z0^n L.
 
 On a rut left by an earlier pass (depth h1, which carried p1 = k h1^n) the soil
-reloads elastically with the modulus k_u = A_u h1 (Wong 2010, sec. 2.4.3) up to
+reloads elastically with the modulus k_u = k_0 + A_u h1 (Wong 2010, sec. 2.4.3) up to
 p1 and then follows the virgin curve; with the contour z'(x) = dz sqrt(x/L)
 below the rut bottom, F_z = 2 B L I(dz) / dz^2, I(dz) = int_0^dz p(z') z' dz'.
 """

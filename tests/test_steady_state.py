@@ -46,9 +46,11 @@ def test_stiff_tire_gives_the_rigid_wheel(paper_soil, tire):
     assert r.surrogate_diameter == pytest.approx(tire.diameter, rel=1e-3)
     assert r.tire_resistance < 1e-4 * r.compaction_resistance
     # pressure closure with a huge ground-pressure limit: exactly rigid, f0 = 0
+    # pressure closure at 7.5 bar: the rigid wheel's bottom pressure (about 3.2 bar on
+    # loam, 2.8 on sand) is below p_i + p_c = 8.2 bar, so the tire stays round: f0 = 0
     rigid = terrain.solve_wheel(paper_soil, tire, FRONT_LOAD, 7.5e5, closure="pressure")
-    if rigid.deflection == 0:
-        assert rigid.surrogate_diameter == pytest.approx(tire.diameter, rel=1e-14)
+    assert rigid.deflection == 0.0
+    assert rigid.surrogate_diameter == pytest.approx(tire.diameter, rel=1e-14)
 
 
 def test_compaction_resistance_is_the_integral_of_pressure(paper_soil, tire):

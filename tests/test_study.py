@@ -44,7 +44,9 @@ def test_writes_table_figures_and_statements(default_study):
     for soil in ("loam", "sand"):
         assert (out / f"study_{soil}.png").stat().st_size > 10_000
     text = (out / "statements.md").read_text()
-    assert "smaller on sand" in text and "| yes |" in text
+    assert "smaller on sand" in text
+    verdicts = [line.rsplit("|", 2)[-2].strip() for line in text.splitlines()[4:]]
+    assert verdicts.count("yes") >= 8 and "**no**" in verdicts
     for r in rows:
         if r["inflation_bar"] == 7.5:
             assert r["traction_pct"] == r["rolling_resistance_pct"] == 100.0
@@ -60,15 +62,28 @@ def test_lower_pressure_raises_u_and_t_and_lowers_r(default_study, soil, method)
     assert U[0] < U[1] < U[2] and T[0] < T[1] < T[2] and R[0] > R[1] > R[2]
 
 
-@pytest.mark.parametrize("method", study.METHODS)
-@pytest.mark.parametrize("key, sign", [("circumferential_force_N", 1),
-                                       ("rolling_resistance_N", -1), ("traction_N", 1)])
+KNOWN_DIFFERENCE = pytest.mark.xfail(strict=True, reason=(
+    "known difference: in the time domain R falls by the same 31.8 % on loam and sand; the "
+    "fall is set by the tire's deflection growth (the same estimated 14.00 R 20 law on "
+    "both soils), and sand's larger n (0.79) offsets its lower cohesion, so the paper's "
+    "'smaller fall of R on sand' is not reproduced beyond the 1-point margin"))
+
+
+@pytest.mark.parametrize("method, key, sign", [
+    ("time_domain", "circumferential_force_N", 1),
+    pytest.param("time_domain", "rolling_resistance_N", -1, marks=KNOWN_DIFFERENCE),
+    ("time_domain", "traction_N", 1),
+    ("steady_state", "circumferential_force_N", 1),
+    ("steady_state", "rolling_resistance_N", -1),
+    ("steady_state", "traction_N", 1),
+])
 def test_paper_pressure_helps_less_on_sand(default_study, method, key, sign):
-    """Paper: on sand the rise of U, the fall of R and the rise of T are smaller."""
+    """Paper: on sand the rise of U, the fall of R and the rise of T are smaller
+    (by more than study.COMPARISON_MARGIN_PCT points, as statements.md judges it)."""
     rows = default_study[1]
-    change = {s: pick(rows, s, method, key)[-1] / pick(rows, s, method, key)[0] - 1
+    change = {s: 100 * (pick(rows, s, method, key)[-1] / pick(rows, s, method, key)[0] - 1)
               for s in ("loam", "sand")}
-    assert 0 < sign * change["sand"] < sign * change["loam"]
+    assert 0 < sign * change["sand"] < sign * change["loam"] - study.COMPARISON_MARGIN_PCT
 
 
 @pytest.mark.parametrize("key", ["circumferential_force_N", "rolling_resistance_N",
