@@ -191,7 +191,11 @@ def solve_wheel(soil: Soil, tire, load, inflation, slip=0.0, closure: str = "sti
     R_s = extended_terms.side_wall_resistance(sc, k, n, new_depth, L) \
         if options.side_walls else zero
     U_max = shear.max_circumferential_force(B, L, Fz, soil.c, soil.phi)
-    R = R_c + R_t + R_b + R_s
+    R = R_c + R_t
+    if options.bulldozing:
+        R = R + R_b
+    if options.side_walls:
+        R = R + R_s
     return WheelResult(
         load=Fz, inflation=p_i, slip=s, prior_rut_depth=h1, sinkage=z0, rut_depth=new_depth,
         deflection=f0, contact_length=L, surrogate_diameter=sinkage.surrogate_diameter(z0, L),

@@ -222,7 +222,7 @@ def test_bad_samples_file_row_names_row_and_column(tmp_path, capsys):
 
 
 def test_all_cores_and_dask_give_the_same_numbers(tmp_path):
-    distributed = pytest.importorskip("distributed")
+    import distributed  # in the test extra: a missing Dask is a failure, not a skip
     common = ["--samples", "300", "--seed", "5", "--spread", *SPREAD]   # 2 chunks
     assert run(tmp_path / "serial", *common) == 0
     assert run(tmp_path / "pool", *common, "--workers", "2") == 0

@@ -128,7 +128,7 @@ def test_a_resumed_study_gives_the_same_numbers(serial_rows, tmp_path):
 
 
 def test_a_dask_cluster_with_two_workers_gives_the_same_numbers(serial_rows, tmp_path):
-    distributed = pytest.importorskip("distributed")
+    import distributed  # in the test extra: a missing Dask is a failure, not a skip
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   host="127.0.0.1", dashboard_address=None) as cluster:
         out = tmp_path / "dask"
