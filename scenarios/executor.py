@@ -57,8 +57,13 @@ class ProcessExecutor:
             return
         with ProcessPoolExecutor(max_workers=min(self.workers, len(items))) as pool:
             futures = {pool.submit(function, item): i for i, item in enumerate(items)}
-            for future in as_completed(futures):
-                yield futures[future], future.result()
+            try:
+                for future in as_completed(futures):
+                    yield futures[future], future.result()
+            except BaseException:
+                for future in futures:      # a failed run stops the rest, not only itself
+                    future.cancel()
+                raise
 
 
 class DaskExecutor:

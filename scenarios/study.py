@@ -169,10 +169,35 @@ def read_measured(path) -> list[dict]:
     return rows
 
 
+def check_measured(rows: list[dict], soils: list[str], pressures: list[float], path) -> None:
+    """Measured rows must name a soil of the study, appear once per soil and pressure,
+    and include the reference (first) pressure with non-zero U, R, T (the 100 %)."""
+    seen = set()
+    for r in rows:
+        key = (r["soil"], r["inflation_bar"])
+        if r["soil"] not in soils:
+            raise ValueError(f"--measured file {path}: soil {r['soil']!r} is not in the study "
+                             f"(--soils {' '.join(soils)})")
+        if key in seen:
+            raise ValueError(f"--measured file {path}: {r['soil']} at {r['inflation_bar']:g} "
+                             f"bar appears twice")
+        seen.add(key)
+    for soil in {r["soil"] for r in rows}:
+        ref = [r for r in rows if r["soil"] == soil and r["inflation_bar"] == pressures[0]]
+        if not ref:
+            raise ValueError(f"--measured file {path}: {soil} has no row at the reference "
+                             f"pressure {pressures[0]:g} bar (the 100 %)")
+        zero = [f for f in FORCES if ref[0][f] == 0.0]
+        if zero:
+            raise ValueError(f"--measured file {path}: {soil} at {pressures[0]:g} bar has "
+                             f"{', '.join(zero)} = 0; the reference must be non-zero")
+
+
 def build_cases(soils: dict, pressures_bar, truck, settings_factory) -> list[Case]:
-    """Cases for every soil x pressure x method (time domain first: the slow ones)."""
+    """Cases for every soil x pressure x method (steady state first: fast, and it fails
+    early, before the slow time-domain runs, when a soil cannot be driven on)."""
     cases = []
-    for method in METHODS:
+    for method in reversed(METHODS):
         for name, soil in soils.items():
             for p in pressures_bar:
                 cases.append(Case(name, float(p), method, settings_factory(name, soil, p)))
@@ -396,6 +421,7 @@ def run_command(args) -> int:
     if len(set(pressures)) != len(pressures):
         raise ValueError(f"--pressures = {args.pressures} repeats a pressure")
     measured = read_measured(args.measured) if args.measured else []
+    check_measured(measured, list(soils), pressures, args.measured)
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers = {args.workers} is outside the valid range [1, 1024]")
     executor = make_executor(args.workers, args.dask)
@@ -403,8 +429,12 @@ def run_command(args) -> int:
                         lambda name, soil, p: TowTestSettings(soil=soil, inflation=p * BAR,
                                                               truck=truck, model=args.model,
                                                               soil_name=name))
-    rows = run_study(cases, args.out, executor, resume=args.resume,
-                     progress=False if args.no_progress else None)
+    try:
+        rows = run_study(cases, args.out, executor, resume=args.resume,
+                         progress=False if args.no_progress else None)
+    finally:
+        if hasattr(executor, "close"):
+            executor.close()
     rows = add_percentages(rows + measured, pressures[0])
     write_study(rows, args.out)
     for r in rows:
