@@ -47,7 +47,7 @@ def scalar_wheel(soil, tire, load, inflation, slip):
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--states", type=int, default=1_000_000)
-    parser.add_argument("--scalar", type=int, default=2000, help="states in the scalar loop")
+    parser.add_argument("--scalar", type=int, default=5000, help="states in the scalar loop")
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args(argv)
     soil, tire = terrain.SOILS["loam"], TIRES["14.00 R 20"]
@@ -61,9 +61,12 @@ def main(argv=None) -> None:
     vector_rate = args.states / min(times)
 
     m = args.scalar
-    t0 = time.perf_counter()
-    scalar = [scalar_wheel(soil, tire, load[i], inflation[i], slip[i]) for i in range(m)]
-    scalar_rate = m / (time.perf_counter() - t0)
+    scalar_times = []
+    for _ in range(args.repeat):
+        t0 = time.perf_counter()
+        scalar = [scalar_wheel(soil, tire, load[i], inflation[i], slip[i]) for i in range(m)]
+        scalar_times.append(time.perf_counter() - t0)
+    scalar_rate = m / min(scalar_times)
     z_scalar = np.array([z for z, _ in scalar])
     T_scalar = np.array([t for _, t in scalar])
     dz = np.max(np.abs(z_scalar - result.sinkage[:m]) / z_scalar)
@@ -71,7 +74,8 @@ def main(argv=None) -> None:
 
     print(f"vectorised : {args.states:>9d} states in {min(times):.3f} s (best of {args.repeat}) "
           f"= {vector_rate:,.0f} states/s")
-    print(f"scalar loop: {m:>9d} states in {m / scalar_rate:.3f} s = {scalar_rate:,.0f} states/s")
+    print(f"scalar loop: {m:>9d} states in {m / scalar_rate:.3f} s (best of {args.repeat}) "
+          f"= {scalar_rate:,.0f} states/s")
     print(f"ratio      : {vector_rate / scalar_rate:,.0f} x")
     print(f"agreement  : max rel. sinkage diff {dz:.1e}, max drawbar-pull diff {dT:.1e} of U_max")
     print(f"max |vertical residual| {np.max(np.abs(result.vertical_residual)):.1e}")

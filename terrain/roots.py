@@ -30,21 +30,22 @@ def bracketed_newton(fun, lo, hi, x0=None, rtol=4e-16, atol=0.0, check_bracket=T
             raise ValueError("bracketed_newton: the bracket does not contain a sign change")
     for _ in range(MAX_ITERATIONS):
         f, df = fun(x)
-        neg = f < 0
-        np.copyto(lo, x, where=neg)
-        np.copyto(hi, x, where=~neg)
+        # shrink the bracket; a zero residual closes it onto the root (lo = hi = x)
+        np.copyto(lo, x, where=f <= 0)
+        np.copyto(hi, x, where=f >= 0)
         with np.errstate(divide="ignore", invalid="ignore"):
             step = f / df
         x_new = np.asarray(x - step)
         # outside the open bracket (a step onto an end point cycles when the
         # residual is rounding noise), or NaN (comparisons are False): bisect
-        outside = ~((x_new > lo) & (x_new < hi)) & (f != 0)
+        outside = ~((x_new > lo) & (x_new < hi))
         if np.any(outside):
             np.copyto(x_new, 0.5 * (lo + hi), where=outside)
             step = x - x_new
         x = x_new
         tol = rtol * np.abs(x) + atol
-        if np.all((np.abs(step) <= tol) | (f == 0) | (hi - lo <= tol)):
+        done = np.abs(step) <= tol
+        if np.all(done) or np.all(done | (hi - lo <= tol)):
             break
     else:  # pragma: no cover - bisection guarantees convergence
         raise RuntimeError("bracketed_newton did not converge")

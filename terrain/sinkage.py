@@ -58,7 +58,7 @@ def sinkage_fresh(k, n, width, diameter, load, deflection):
     """Sinkage z0 [m] of a tire with deflection f0 [m] under load F_z [N] on fresh soil.
 
     Root of F_z = 2/(n+2) B k z0^n L(z0, f0) (MODEL.md steps 3-4), solved in
-    u = ln z0 by bracketed Newton: the bracket [z_lo, D/2 - f0] holds the root
+    u = ln z0 by Newton in a proven bracket: [z_lo, D/2 - f0] holds the root
     because L <= D/2, so z_lo = (F_z (n+2) / (B k D))^(1/n) is a lower bound.
     k [N/m^(2+n)], n [-], width B [m], diameter D [m]; arrays broadcast.
     Raises ValueError if the soil cannot carry the load with z0 + f0 <= D/2.
@@ -77,31 +77,53 @@ def sinkage_fresh(k, n, width, diameter, load, deflection):
         raise ValueError(carrying_limit_message(Fz_bad, cap_bad, "at this deflection"))
     log_c = np.log(2.0 / (n + 2.0) * B * k) - np.log(Fz)
     z_lo = np.minimum((Fz * (n + 2.0) / (B * k * D)) ** (1.0 / n), z_hi)
-
-    def residual(u):
-        # r = ln(2/(n+2) B k) + n u + ln(L) - ln F_z, dr/du = n + z dL/dz / L
-        z = np.exp(u)
-        w = z + f0
-        q = D - w
-        wq = w * q
-        r = np.log(wq)
-        r *= 0.5
-        r += log_c
-        r += n * u
-        q -= w
-        q *= z
-        q /= wq
-        q *= 0.5
-        q += n
-        return r, q
-
     # L grows with z0 on the bracket, so L(z_lo) <= L(z0) and the load equation
-    # solved with L(z_lo) gives an upper bound z_up <= z_hi: a tight bracket.
-    L_lo = contact_length(z_lo, f0, D)
-    u_lo = np.log(z_lo)
-    u_up = np.minimum((np.log(Fz * (n + 2.0) / (2.0 * B * k)) - np.log(L_lo)) / n, np.log(z_hi))
-    u = bracketed_newton(residual, u_lo, u_up, x0=0.5 * (u_lo + u_up), check_bracket=False)
+    # solved with L(z_lo) gives an upper bound z_up; one more such step with
+    # L(z_up) >= L(z0) gives a lower bound again: a tight bracket [u_lo, u_up].
+    c = np.log(Fz * (n + 2.0) / (2.0 * B * k))
+    u_up = np.minimum((c - np.log(contact_length(z_lo, f0, D))) / n, np.log(z_hi))
+    u_lo = np.minimum(np.maximum((c - np.log(contact_length(np.exp(u_up), f0, D))) / n,
+                                 np.log(z_lo)), u_up)
+    u = np.array(0.5 * (u_lo + u_up))
+    # Newton kept inside the proven bracket (quadratic from its midpoint) ...
+    for _ in range(_FAST_NEWTON_STEPS):
+        r, dr = _log_load_residual(u, log_c, n, f0, D)
+        u -= r / dr
+        np.clip(u, u_lo, u_up, out=u)
+    # ... and the safeguarded, bracket-shrinking Newton for any entry not yet at
+    # the rounding level of the relative load error
+    r, _ = _log_load_residual(u, log_c, n, f0, D)
+    slow = ~(np.abs(r) <= _LOG_RESIDUAL_TOL)
+    if np.any(slow):
+        sub = [a[slow] for a in (log_c, n, f0, D)]
+        u[slow] = bracketed_newton(lambda x: _log_load_residual(x, *sub), u_lo[slow],
+                                   u_up[slow], x0=u[slow], check_bracket=False)
     return np.exp(u)
+
+
+#: unguarded Newton steps of sinkage_fresh before the safeguarded clean-up
+_FAST_NEWTON_STEPS = 4
+#: |ln(F_soil / F_z)| accepted without the clean-up (a few ulps)
+_LOG_RESIDUAL_TOL = 1e-14
+
+
+def _log_load_residual(u, log_c, n, f0, D):
+    """r = ln(2/(n+2) B k z^n L / F_z) and dr/du at u = ln z (MODEL.md step 4 in log
+    form; log_c = ln(2/(n+2) B k / F_z), L^2 = (z + f0)(D - z - f0))."""
+    z = np.exp(u)
+    w = z + f0
+    q = D - w
+    wq = w * q
+    r = np.log(wq)
+    r *= 0.5
+    r += log_c
+    r += n * u
+    q -= w
+    q *= z
+    q /= wq
+    q *= 0.5
+    q += n
+    return r, q
 
 
 # -- multi-pass (rut of an earlier wheel) -------------------------------------
