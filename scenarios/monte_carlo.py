@@ -335,8 +335,8 @@ def driving_ruts(truck, soil: terrain.Soil, inflation, g: float = 9.81):
         if converged:
             break
     drives_on = front.circumferential_force > needed
-    return (np.where(drives_on, front.rut_depth, math.nan),
-            np.where(drives_on, rear.rut_depth, math.nan), drives_on)
+    return (np.where(drives_on, front.rut_depth_unloaded, math.nan),
+            np.where(drives_on, rear.rut_depth_unloaded, math.nan), drives_on)
 
 
 def deterministic_steady(truck, soil: terrain.Soil, inflation: float) -> dict:

@@ -143,10 +143,14 @@ def run_replay(settings, record: dict, progress=None):
     from scenarios import tow_test
     from scenarios.progress import ProgressBar
 
+    from dataclasses import replace
     t = record["time"] - record["time"][0]
     replay = Replay(time=t, speed=record["speed"], front_spin=record["omega_front"])
+    # the record sets the run's length (and the track the ruts are recorded on)
+    travel = float(np.sum(0.5 * np.abs(record["speed"][1:] + record["speed"][:-1]) * np.diff(t)))
+    settings = replace(settings, max_time=float(t[-1]))
     steady = tow_test.steady_reference(settings)
-    model, contact = tow_test.build_model(settings, replay=replay)
+    model, contact = tow_test.build_model(settings, replay=replay, travel=travel)
     bar = ProgressBar(float(t[-1]), label="replay", enabled=progress)
     if hasattr(model, "set_progress"):
         model.set_progress(bar.update)
@@ -156,7 +160,7 @@ def run_replay(settings, record: dict, progress=None):
     finally:
         bar.close()
     wall = time.perf_counter() - t0
-    log = tow_test.log_columns(sim)
+    log = tow_test.log_columns(sim, contact)
     output.check_finite_columns(log)
     events = {k: getattr(sim, k) for k in sim.EVENTS}
     summary = tow_test.summarise(settings, log, contact, steady, float(log["time"][-1]), wall,

@@ -134,8 +134,9 @@ def steady_reference(settings: TowTestSettings):
                          model=settings.model)
 
 
-def log_columns(log) -> dict:
-    """The SimulationLog as the named columns of log.csv (SI)."""
+def log_columns(log, contact=None) -> dict:
+    """The SimulationLog as the named columns of log.csv (SI); with the bound
+    ``contact`` the rut columns are the rebounded (measured) depths."""
     cols = {"time": log.time, "distance": log.distance, "speed": log.speed}
     for i, w in enumerate(WHEEL_NAMES):
         cols[f"omega_{w}"] = log.omega[:, i]
@@ -144,8 +145,10 @@ def log_columns(log) -> dict:
                  "rolling_resistance": log.R_total})
     for i, w in enumerate(WHEEL_NAMES):
         cols[f"sinkage_{w}"] = log.sinkage[:, i]
-    cols["rut_depth_front"] = log.rut_depth[:, :2].mean(axis=1)
-    cols["rut_depth_rear"] = log.rut_depth[:, 2:].mean(axis=1)
+    ruts = log.rut_depth if contact is None or not hasattr(contact, "unloaded") else \
+        np.stack([contact.unloaded(i, log.rut_depth[:, i]) for i in range(4)], axis=1)
+    cols["rut_depth_front"] = ruts[:, :2].mean(axis=1)
+    cols["rut_depth_rear"] = ruts[:, 2:].mean(axis=1)
     for name, arr in (("load", log.normal), ("slip", log.slip), ("deflection", log.deflection),
                       ("effective_radius", log.effective_radius)):
         for i, w in enumerate(WHEEL_NAMES):
@@ -163,7 +166,7 @@ def rut_section(contact, x_from: float, x_to: float) -> dict:
     for label, wheels in (("front", (0, 1)), ("rear", (2, 3))):
         depths = []
         for i in wheels:
-            x, d = contact.rut_profile(i)
+            x, d = contact.rut_profile(i, unloaded=True)
             sel = (x >= x_from) & (x <= x_to)
             depths.append(d[sel])
         depths = np.concatenate(depths)
@@ -282,16 +285,17 @@ def summarise(settings: TowTestSettings, log: dict, contact, steady, model_time:
     }
 
 
-def build_model(settings: TowTestSettings, replay=None):
+def build_model(settings: TowTestSettings, replay=None, travel: float | None = None):
     """The TruckModel on soft soil for these settings, at its static equilibrium
     (front axle at x = 0; the recorded track is long enough for ``max_time`` at
     the governed no-load speed)."""
     setups = wheel_setups(settings.truck, settings.inflation)
     d = settings.truck.driveline
     v_max = (d.governed_speed * (1.0 + d.droop) / d.gear_ratio) * 0.5 * settings.truck.tire.diameter
+    reach = 1.2 * v_max * settings.max_time if travel is None else 1.2 * travel
     ground = terrain.SoftSoil(settings.soil, model=settings.model,
                               x_min=-settings.truck.wheelbase - 10.0,
-                              x_max=max(400.0, 1.2 * v_max * settings.max_time + 10.0))
+                              x_max=max(400.0, reach + 10.0))
     contact = ground.bind(setups)
     if settings.drive_in:
         contact.drive_in(settings.truck.static_wheel_loads())
@@ -319,7 +323,7 @@ def run_tow_test(settings: TowTestSettings, progress: bool | None = None) -> Tow
     finally:
         bar.close()
     wall = time.perf_counter() - t0
-    log = log_columns(sim)
+    log = log_columns(sim, contact)
     output.check_finite_columns(log)
     events = {k: getattr(sim, k) for k in sim.EVENTS}
     summary = summarise(settings, log, contact, steady, float(model.model_time), wall, events)

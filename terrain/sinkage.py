@@ -142,8 +142,17 @@ def reload_parameters(k, n, reload_base, reload_slope, rut_depth):
     return p1, ku, p1 / ku
 
 
+def unloaded_depth(k, n, reload_base, reload_slope, depth):
+    """Rut depth [m] after the wheel has gone: the loaded depth h [m] less the elastic
+    rebound p/k_u = k h^n / (k_0 + A_u h) (Wong 2010, sec. 2.4.3).  This is what a
+    measurement of the rut finds, and the surface the next wheel meets; the soil
+    yields again at the loaded depth h.  Works on floats and arrays."""
+    return depth - k * depth ** n / (reload_base + reload_slope * depth)
+
+
 def rut_pressure(k, n, rut_depth, ku, ze, dz):
-    """Pressure p(z') [Pa] at the depth z' = dz [m] below the rut bottom:
+    """Pressure p(z') [Pa] at the depth z' = dz [m] below the rebounded rut surface
+    h1 - z_e (h1 the loaded depth of the earlier pass):
     k_u z' while elastic (z' <= z_e), k (h1 + z' - z_e)^n beyond (Wong 2010, 2.4.3)."""
     return np.where(dz <= ze, ku * dz, k * np.maximum(rut_depth + dz - ze, 0.0) ** n)
 

@@ -156,10 +156,20 @@ class SoftSoilContact:
         """(lane, index of the wheel whose rut it runs in, or None) per wheel."""
         return [(w.lane, w.reads) for w in self.wheels]
 
-    def rut_profile(self, wheel: int):
-        """(x [m], rut depth [m]) arrays of the rut left behind by wheel ``wheel``."""
+    def rut_profile(self, wheel: int, unloaded: bool = False):
+        """(x [m], rut depth [m]) arrays of the rut left by wheel ``wheel``: its loaded
+        depth, or with ``unloaded`` after the elastic rebound, as measured."""
         x = self.terrain.x_min + self.terrain.cell_size * np.arange(self.cells)
-        return x, np.asarray(self.layers[wheel])
+        d = np.asarray(self.layers[wheel])
+        return x, (self.unloaded(wheel, d) if unloaded else d)
+
+    def unloaded(self, wheel: int, depth):
+        """Loaded rut depth(s) [m] of wheel ``wheel`` after the elastic rebound
+        (terrain.sinkage.unloaded_depth)."""
+        w = self.wheels[wheel]
+        d = np.asarray(depth, dtype=float)
+        safe = np.where(d > 0, d, 1.0)
+        return np.where(d > 0, safe - w.k * safe ** w.n / (w.k0 + w.Au * safe), 0.0)
 
     def drive_in(self, loads, model=None) -> None:
         """Lay the ruts of the wheels having driven in from behind their start: behind
@@ -189,7 +199,7 @@ class SoftSoilContact:
         h1 = self.prior_rut_depth(wheel, setup.longitudinal_position)
         r = solve_wheel(self.terrain.soil, setup.tire, load, setup.inflation, 0.0,
                         rut_depth=h1, model=self.terrain.options)
-        return float(h1 + r.sinkage + r.deflection)
+        return float(r.surface_depth + r.sinkage + r.deflection)
 
     def prior_rut_depth(self, wheel: int, x: float) -> float:
         """Depth [m] of the rut wheel ``wheel`` runs in at ``x`` [m] (0 on fresh soil)."""
@@ -211,7 +221,12 @@ class SoftSoilContact:
         for i, w in enumerate(self.wheels):
             cell = self._cell(i, x[i])
             h1 = 0.0 if w.reads is None else self.layers[w.reads][cell]
-            delta = w.R0 - height[i] - h1
+            if h1 > 0.0:       # the earlier rut, rebounded by z_e (Wong 2010, 2.4.3)
+                ku = w.k0 + w.Au * h1
+                ze = w.k * h1 ** w.n / ku
+            else:
+                ze = 0.0
+            delta = w.R0 - height[i] - (h1 - ze)
             vx, omega = forward_velocity[i], spin_rate[i]
             if not (delta < w.R0):
                 raise ContactError(w.name, f"penetration {delta:.4g} m reached the wheel "
@@ -222,8 +237,6 @@ class SoftSoilContact:
                 continue
             L = math.sqrt(delta * (w.D - delta))
             if h1 > 0.0:
-                ku = w.k0 + w.Au * h1
-                ze = w.k * h1 ** w.n / ku
                 dz = _split_in_rut(w, delta, L, h1, ku, ze, self._guess[i])
                 new_depth = h1 + max(dz - ze, 0.0)
                 R_c = w.B * w.k * (new_depth ** (w.n + 1.0) - h1 ** (w.n + 1.0)) / (w.n + 1.0)

@@ -25,9 +25,13 @@ class WheelResult:
     Attributes
     ----------
     load, inflation, slip : inputs [N], [Pa], [-]
-    prior_rut_depth : rut depth left by earlier passes [m] (0 on fresh soil)
+    prior_rut_depth : loaded depth of the rut of earlier passes [m] (0 on fresh soil)
+    surface_depth : the local surface the wheel meets, below z = 0 [m]: the earlier
+        rut after its elastic rebound (terrain.sinkage.unloaded_depth)
     sinkage : z0, new sinkage below the local surface [m]
-    rut_depth : depth of the rut left behind, below the original surface [m]
+    rut_depth : loaded depth of the rut under this wheel, below z = 0 [m] (the next
+        pass's ``prior_rut_depth``)
+    rut_depth_unloaded : the rut after this wheel, rebounded [m]: what is measured
     deflection : tire deflection f0 [m]
     contact_length : L [m]
     surrogate_diameter : D* [m]
@@ -49,8 +53,10 @@ class WheelResult:
     inflation: np.ndarray
     slip: np.ndarray
     prior_rut_depth: np.ndarray
+    surface_depth: np.ndarray
     sinkage: np.ndarray
     rut_depth: np.ndarray
+    rut_depth_unloaded: np.ndarray
     deflection: np.ndarray
     contact_length: np.ndarray
     surrogate_diameter: np.ndarray
@@ -121,7 +127,8 @@ def solve_wheel(soil: Soil, tire, load, inflation, slip=0.0, closure: str = "sti
     closure : {"stiffness", "pressure"}
         How the deflection follows from the pressure (MODEL.md step 5).
     rut_depth : array_like
-        Depth [m] of a rut left by earlier passes (multi-pass); 0 = fresh soil.
+        Loaded depth [m] of a rut left by earlier passes (their ``rut_depth``;
+        multi-pass, MODEL.md); 0 = fresh soil.  The wheel meets it rebounded.
     model : str or terrain.models.ModelOptions
         ``"paper"`` (default) or ``"extended"`` (bulldozing, side walls and
         slip-sinkage, terrain.extended_terms).  With slip-sinkage the rut and the
@@ -197,7 +204,11 @@ def solve_wheel(soil: Soil, tire, load, inflation, slip=0.0, closure: str = "sti
     if options.side_walls:
         R = R + R_s
     return WheelResult(
-        load=Fz, inflation=p_i, slip=s, prior_rut_depth=h1, sinkage=z0, rut_depth=new_depth,
+        load=Fz, inflation=p_i, slip=s, prior_rut_depth=h1,
+        surface_depth=sinkage.unloaded_depth(k, n, soil.reload_base, soil.reload_slope, h1),
+        sinkage=z0, rut_depth=new_depth,
+        rut_depth_unloaded=sinkage.unloaded_depth(k, n, soil.reload_base, soil.reload_slope,
+                                                  new_depth),
         deflection=f0, contact_length=L, surrogate_diameter=sinkage.surrogate_diameter(z0, L),
         bottom_pressure=bottom, effective_radius=0.5 * D - f0, compaction_resistance=R_c,
         tire_resistance=R_t, bulldozing_resistance=R_b, side_wall_resistance=R_s,

@@ -17,7 +17,7 @@ def _bind(soil, tire, p, wheels=(("F", 1.0, 4.5), ("R", 1.0, 0.0))):
 
 def _height(tire, result):
     """Wheel-centre height above z = 0 of a steady state [m]."""
-    return float(tire.diameter / 2 - result.prior_rut_depth - result.sinkage - result.deflection)
+    return float(tire.diameter / 2 - result.surface_depth - result.sinkage - result.deflection)
 
 
 def _omega(result, slip):

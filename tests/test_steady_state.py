@@ -149,6 +149,22 @@ def test_rear_wheel_in_the_front_rut_digs_deeper_and_rolls_easier(paper_soil, ti
     assert abs(rear.vertical_residual) < 1e-12
 
 
+def test_ruts_rebound_elastically_and_reloading_rejoins_the_virgin_curve(paper_soil, tire):
+    """Wong 2010, sec. 2.4.3: a rut of loaded depth h rebounds by p/k_u,
+    k_u = k_0 + A_u h; the next wheel reloads elastically to h and then follows the
+    virgin curve p = k z^n at the absolute depth z."""
+    s = paper_soil
+    front = terrain.solve_wheel(s, tire, FRONT_LOAD, 2.5e5, 0.3)
+    h = float(front.rut_depth)
+    p = s.k * h ** s.n
+    assert front.rut_depth_unloaded == pytest.approx(h - p / (s.reload_base + s.reload_slope * h),
+                                                     rel=1e-12)
+    rear = terrain.solve_wheel(s, tire, FRONT_LOAD, 2.5e5, 0.0, rut_depth=h)
+    assert rear.surface_depth == pytest.approx(float(front.rut_depth_unloaded), rel=1e-12)
+    assert rear.rut_depth > h                      # the rear wheel yields the soil again
+    assert rear.bottom_pressure == pytest.approx(s.k * float(rear.rut_depth) ** s.n, rel=1e-10)
+
+
 def test_deflection_beyond_the_allowed_maximum_is_reported(tire):
     r = terrain.solve_wheel(terrain.SOILS["loam"], tire, 40e3, 1.2e5)
     assert r.deflection > tire.max_deflection and bool(r.deflection_exceeded)

@@ -61,19 +61,19 @@ class VehicleSteadyState:
 
     @property
     def rut_depth_front(self):
-        """Rut depth after the front wheels [m]."""
-        return self.front.rut_depth
+        """Rut depth after the front wheels, rebounded as measured [m]."""
+        return self.front.rut_depth_unloaded
 
     @property
     def rut_depth_rear(self):
-        """Rut depth after the rear wheels [m]."""
-        return self.rear.rut_depth
+        """Rut depth after the rear wheels, rebounded as measured [m]."""
+        return self.rear.rut_depth_unloaded
 
 
 def centre_height(result: terrain.WheelResult, diameter: float):
     """Height [m] of the wheel centre above the original ground z = 0:
-    D/2 - (prior rut + sinkage) - deflection."""
-    return 0.5 * diameter - result.prior_rut_depth - result.sinkage - result.deflection
+    D/2 - (local surface + sinkage) - deflection."""
+    return 0.5 * diameter - result.surface_depth - result.sinkage - result.deflection
 
 
 def pitch_moment(front: terrain.WheelResult, rear: terrain.WheelResult, rear_rolling,
@@ -83,7 +83,7 @@ def pitch_moment(front: terrain.WheelResult, rear: terrain.WheelResult, rear_rol
     resultant of the normal stresses passes through the axle), U forwards at the rut
     bottom, below z = 0.  Both unload the front axle like the rope does."""
     m_front = front.rolling_resistance * centre_height(front, diameter) \
-        + front.circumferential_force * (front.prior_rut_depth + front.sinkage)
+        + front.circumferential_force * (front.surface_depth + front.sinkage)
     m_rear = rear_rolling * rear.rolling_resistance * centre_height(rear, diameter)
     return 2.0 * (m_front + m_rear)
 
