@@ -488,6 +488,13 @@ def fit_janosi(normal_pressure, displacement, shear_stress, source: str = "shear
 
 # -- records made from known parameters -----------------------------------------------
 
+def _grid(groups, points):
+    """Every point for every group value: (group column, point column) arrays."""
+    x = np.asarray(points, dtype=float)
+    g = np.repeat(np.atleast_1d(np.asarray(groups, dtype=float)), x.size)
+    return g, np.tile(x, g.size // max(x.size, 1))
+
+
 def synthetic_plate_record(widths, kc, kphi, n, sinkages, noise=0.02, seed=0) -> dict:
     """Plate-sinkage record made from known Bekker parameters plus Gaussian noise.
 
@@ -502,9 +509,7 @@ def synthetic_plate_record(widths, kc, kphi, n, sinkages, noise=0.02, seed=0) ->
         :data:`PLATE_COLUMNS` -> arrays (SI).  Not measured data.
     """
     rng = np.random.default_rng(seed)
-    z = np.asarray(sinkages, dtype=float)
-    b = np.repeat(np.atleast_1d(np.asarray(widths, dtype=float)), z.size)
-    z = np.tile(z, b.size // max(z.size, 1))
+    b, z = _grid(widths, sinkages)
     p = bekker_pressure(z, b, kc, kphi, n)
     return {"plate_width_m": b, "sinkage_m": z,
             "pressure_Pa": p + rng.normal(0.0, noise * float(p.max()), p.size)}
@@ -525,9 +530,7 @@ def synthetic_shear_record(normal_pressures, c, phi, K, displacements, noise=0.0
         :data:`SHEAR_COLUMNS` -> arrays (SI).  Not measured data.
     """
     rng = np.random.default_rng(seed)
-    j = np.asarray(displacements, dtype=float)
-    sigma = np.repeat(np.atleast_1d(np.asarray(normal_pressures, dtype=float)), j.size)
-    j = np.tile(j, sigma.size // max(j.size, 1))
+    sigma, j = _grid(normal_pressures, displacements)
     tau = janosi_shear_stress(j, sigma, c, phi, K)
     strength = c + float(sigma.max()) * math.tan(phi)
     return {"normal_pressure_Pa": sigma, "shear_displacement_m": j,
