@@ -83,7 +83,8 @@ def steady_row(settings) -> dict:
             "rolling_resistance_N": float(v.rolling_resistance),
             "traction_N": float(v.traction),
             "rut_depth_front_m": float(drive.rut_depth_front),
-            "rut_depth_rear_m": float(drive.rut_depth_rear)}
+            "rut_depth_rear_m": float(drive.rut_depth_rear),
+            "deflection_exceeded": bool(v.deflection_exceeded or drive.deflection_exceeded)}
 
 
 def run_case(job) -> dict:
@@ -435,6 +436,10 @@ def run_command(args) -> int:
     finally:
         if hasattr(executor, "close"):
             executor.close()
+    for r in rows:
+        if r.get("deflection_exceeded"):
+            print(f"warning: {r['soil']} {r['inflation_bar']:g} bar: a tire deflects beyond "
+                  f"its allowed maximum", file=sys.stderr)
     rows = add_percentages(rows + measured, pressures[0])
     write_study(rows, args.out)
     for r in rows:

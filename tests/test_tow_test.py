@@ -222,7 +222,7 @@ def test_diverging_run_via_cli_exits_nonzero_and_writes_nothing(tmp_path, capsys
     out = tmp_path / "diverged"
     code = cli.main(["tow-test", "--step", "0.05", "--out", str(out), "--no-progress"])
     captured = capsys.readouterr()
-    assert code != 0
+    assert code == 3          # README: a diverged run exits 3 (bad input exits 2)
     lines = captured.err.strip().splitlines()
     assert len(lines) == 1 and "diverged at t = " in lines[0] and "wheel " in lines[0]
     assert captured.out == ""
@@ -237,7 +237,7 @@ def test_soil_too_soft_to_carry_the_truck_is_one_line(tmp_path, capsys):
     code = cli.main(["tow-test", "--soil-file", str(mud), "--soil", "mud", "--out", str(out),
                      "--no-progress"])
     err = capsys.readouterr().err.strip().splitlines()
-    assert code != 0 and len(err) == 1 and "softsoil tow-test" in err[0]
+    assert code in (2, 3) and len(err) == 1 and "softsoil tow-test" in err[0]
     assert not out.exists()
 
 

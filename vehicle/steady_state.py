@@ -60,6 +60,11 @@ class VehicleSteadyState:
     rear_axle_load: np.ndarray
 
     @property
+    def deflection_exceeded(self):
+        """A front or rear tire deflects beyond its allowed maximum (bool)."""
+        return self.front.deflection_exceeded | self.rear.deflection_exceeded
+
+    @property
     def rut_depth_front(self):
         """Rut depth after the front wheels, rebounded as measured [m]."""
         return self.front.rut_depth_unloaded
