@@ -84,16 +84,8 @@ def read_record(path, columns, what: str) -> dict:
             raise ValueError(f"{what} {path}, line {line}: {len(row)} cells, the header "
                              f"has {len(header)}")
         for c, i in zip(columns, index):
-            cell = row[i].strip()
-            try:
-                v = float(cell)
-            except ValueError:
-                raise ValueError(f"{what} {path}, line {line}, column {c!r}: {cell!r} is "
-                                 f"not a number") from None
-            if not math.isfinite(v):
-                raise ValueError(f"{what} {path}, line {line}, column {c!r}: {cell!r} is "
-                                 f"not a finite number")
-            data[c].append(v)
+            data[c].append(output.csv_number(row[i], f"{what} {path}, line {line}, "
+                                                     f"column {c!r}"))
     for c in columns:
         for (line, _), v in zip(numbered[1:], data[c]):
             if c == "plate_width_m" and v <= 0:
@@ -243,7 +235,7 @@ def soil_toml(name: str, run: FitRun) -> str:
               f"({plate_fit.model}), shear {Path(shear).name} (janosi)")
     table = soil_table(run, source)
     fitted_soil(run, name, source)  # refuse a non-physical soil
-    lines = [f"# soil fitted by softsoil fit-soil, SI units",
+    lines = ["# soil fitted by softsoil fit-soil, SI units",
              f"#   plates: {plates}",
              f"#   shear:  {shear}"]
     for fit in (plate_fit, shear_fit):

@@ -222,12 +222,9 @@ def read_samples_file(path) -> tuple[dict, list]:
         for line, raw in enumerate(reader, start=1):
             row = {(k or "").strip(): v for k, v in raw.items()}
             for c in known:
-                cell = (row.get(c) or "").strip()
-                try:
-                    value = float(cell)
-                except ValueError:
-                    raise ValueError(f"{flag} {path}, data row {line}, column {c!r}: "
-                                     f"{cell!r} is not a number") from None
+                value = output.csv_number(row.get(c) or "", f"{flag} {path}, data row "
+                                                            f"{line}, column {c!r}",
+                                          finite=False)   # valid_mask judges the value
                 name = "phi" if c == "phi_deg" else c
                 if c == "phi_deg":
                     value = math.radians(value)

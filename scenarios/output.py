@@ -63,6 +63,19 @@ def atomic_directory(target: str | Path):
         shutil.rmtree(old, ignore_errors=True)
 
 
+def csv_number(cell: str, where: str, finite: bool = True) -> float:
+    """One CSV cell as a float; ValueError ``"{where}: 'x' is not a number"`` (and,
+    with ``finite``, ``"... is not a finite number"`` for nan/inf)."""
+    cell = cell.strip()
+    try:
+        value = float(cell)
+    except ValueError:
+        raise ValueError(f"{where}: {cell!r} is not a number") from None
+    if finite and not math.isfinite(value):
+        raise ValueError(f"{where}: {cell!r} is not a finite number")
+    return value
+
+
 def check_finite_columns(columns: dict) -> None:
     """Raise ValueError naming the first column with a NaN or infinite value."""
     for name, values in columns.items():

@@ -24,7 +24,6 @@ plots, RMS and peak errors in ``summary.json``.
 from __future__ import annotations
 
 import csv
-import math
 import re
 import sys
 import time
@@ -32,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from scenarios import output, plots
+from scenarios import output
 from vehicle.binding import Replay, SimulationDiverged
 
 #: column -> (unit, required)
@@ -93,15 +92,8 @@ def read_record(path) -> dict:
             raise ValueError(f"replay record {path}: data row {line_no} has {len(row)} cells, "
                              f"the header has {len(names)}")
         for n, cell in zip(names, row):
-            try:
-                v = float(cell)
-            except ValueError:
-                raise ValueError(f"replay record {path}: data row {line_no}, column {n!r}: "
-                                 f"{cell!r} is not a number") from None
-            if not math.isfinite(v):
-                raise ValueError(f"replay record {path}: data row {line_no}, column {n!r} "
-                                 f"is {cell.strip()} (must be finite)")
-            data[n].append(v)
+            data[n].append(output.csv_number(cell, f"replay record {path}: data row "
+                                                   f"{line_no}, column {n!r}"))
     record = {n: np.asarray(v) for n, v in data.items() if n in COLUMNS}
     t = record["time"]
     bad = np.flatnonzero(np.diff(t) <= 0)

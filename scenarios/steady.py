@@ -5,7 +5,6 @@ returned is SI.  The text formatting converts to kN / cm for reading.
 """
 from __future__ import annotations
 
-import math
 
 import terrain
 from terrain.steady_state import WheelResult

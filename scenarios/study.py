@@ -14,13 +14,12 @@ study resumes where it stopped; the study's own files are written at the end:
 """
 from __future__ import annotations
 
-import argparse
 import csv
 import json
 import math
 import os
 import sys
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -158,11 +157,8 @@ def read_measured(path) -> list[dict]:
                 if cell in ("", None):
                     out[key] = math.nan
                     continue
-                try:
-                    out[key] = float(cell)
-                except ValueError:
-                    raise ValueError(f"--measured file {path}, row {i}, column {key!r}: "
-                                     f"{cell!r} is not a number") from None
+                out[key] = output.csv_number(cell, f"--measured file {path}, row {i}, "
+                                                   f"column {key!r}", finite=False)
             if not all(math.isfinite(out[k]) for k in ("inflation_bar", *FORCES)):
                 raise ValueError(f"--measured file {path}, row {i}: inflation_bar, U, R "
                                  f"and T must be numbers")

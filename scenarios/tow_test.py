@@ -15,7 +15,6 @@ Run as ``softsoil tow-test --soil loam --pressure 7.5 --out DIR`` or
 """
 from __future__ import annotations
 
-import argparse
 import math
 import sys
 import time

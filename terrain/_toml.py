@@ -6,3 +6,16 @@ except ModuleNotFoundError:  # Python 3.10
 
 loads = tomllib.loads
 TOMLDecodeError = tomllib.TOMLDecodeError
+
+
+def read(path, what: str) -> dict:
+    """Parse the TOML file ``path``; a missing file or bad TOML raises ValueError naming
+    ``what`` (e.g. "soil file") and the path."""
+    from pathlib import Path
+    path = Path(path)
+    try:
+        return loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ValueError(f"{what} {str(path)!r} does not exist") from None
+    except (TOMLDecodeError, UnicodeDecodeError) as err:
+        raise ValueError(f"{what} {str(path)!r} is not valid TOML: {err}") from None

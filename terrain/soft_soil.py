@@ -239,11 +239,11 @@ class SoftSoilContact:
             if h1 > 0.0:
                 dz = _split_in_rut(w, delta, L, h1, ku, ze, self._guess[i])
                 new_depth = h1 + max(dz - ze, 0.0)
-                R_c = w.B * w.k * (new_depth ** (w.n + 1.0) - h1 ** (w.n + 1.0)) / (w.n + 1.0)
+                R_c = _compaction(w, h1, new_depth)
             else:
                 dz = _split_fresh(w, delta, L, self._guess[i])
                 new_depth = dz
-                R_c = w.B * w.k * dz ** (w.n + 1.0) / (w.n + 1.0)
+                R_c = _compaction(w, 0.0, dz)
             self._guess[i] = dz
             f0 = delta - dz
             elastic = w.cz * f0
@@ -280,7 +280,7 @@ class SoftSoilContact:
         opts, sc = self.terrain.options, self._extra
         if opts.slip_sinkage:
             new_depth = h1 + (new_depth - h1) * extended_terms.slip_sinkage_factor(sc, s)
-            R_c = w.B * w.k * (new_depth ** (w.n + 1.0) - h1 ** (w.n + 1.0)) / (w.n + 1.0)
+            R_c = _compaction(w, h1, new_depth)
         if opts.bulldozing:
             R_c += extended_terms.bulldozing_resistance(sc, w.B, w.D, new_depth - h1)
         if opts.side_walls:
@@ -299,6 +299,12 @@ class SoftSoilContact:
                 if depth > layer[j]:
                     layer[j] = depth
             self._last_cell[i] = c
+
+
+def _compaction(w: _Wheel, h1: float, depth: float) -> float:
+    """R_c = B k (h2^(n+1) - h1^(n+1)) / (n+1) [N] from rut depth h1 to h2 [m] (paper
+    eq. 5; scalar twin of terrain.resistance.compaction_resistance_in_rut)."""
+    return w.B * w.k * (depth ** (w.n + 1.0) - h1 ** (w.n + 1.0)) / (w.n + 1.0)
 
 
 def _append(out: ContactState, *values) -> None:

@@ -203,12 +203,7 @@ def soil_from_mapping(name: str, table: dict) -> Soil:
 def load_soils(path: str | Path) -> dict[str, Soil]:
     """Read soils from a TOML file with one ``[soil.NAME]`` table per soil (SI units)."""
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ValueError(f"soil file {str(path)!r} does not exist") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
-        raise ValueError(f"soil file {str(path)!r} is not valid TOML: {err}") from None
+    data = tomllib.read(path, "soil file")
     tables = data.get("soil")
     if not isinstance(tables, dict) or not tables:
         raise ValueError(f"soil file {str(path)!r} has no [soil.NAME] table")

@@ -1,5 +1,4 @@
 """The time-domain soft soil reduces to the steady state and remembers its ruts."""
-import math
 
 import numpy as np
 import pytest

@@ -7,7 +7,6 @@ from scipy.integrate import quad
 
 import terrain
 import vehicle
-from terrain import sinkage
 
 FRONT_LOAD = 29430.0  # N, MAN 451 front wheel (vehicle.spec.MAN_451)
 

@@ -1,8 +1,6 @@
 """The pressure study: the paper's trends, time domain vs steady state, and the
 same numbers from every executor (serial, all cores, resumed, Dask)."""
 import csv
-import json
-import math
 import shutil
 
 import pytest

@@ -307,13 +307,7 @@ class TruckSpec:
         """Read a specification from a TOML file (layout as written by
         :meth:`to_toml`).  Missing, unknown or impossible values raise
         ``ValueError`` naming the key, the value and the valid range."""
-        path = Path(path)
-        try:
-            data = tomllib.loads(path.read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise ValueError(f"truck file {str(path)!r} does not exist") from None
-        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
-            raise ValueError(f"{path}: not valid TOML: {err}") from None
+        data = tomllib.read(path, "truck file")
         return cls.from_dict(data, where=str(path))
 
     @classmethod
@@ -361,7 +355,7 @@ class TruckSpec:
         Returns the text; also writes it to ``path`` if given."""
         q = lambda s: json.dumps(s, ensure_ascii=False)  # noqa: E731 - TOML basic string
         num = lambda v: repr(float(v))  # noqa: E731 - shortest round-trip float
-        lines = [f"# Truck specification (SI units: m, kg, N, s, rad)",
+        lines = ["# Truck specification (SI units: m, kg, N, s, rad)",
                  f"name = {q(self.name)}"]
         for key in _TOP:
             lines.append(f"{key} = {num(getattr(self, key))}")
