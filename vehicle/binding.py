@@ -67,7 +67,10 @@ With a :class:`Replay` the spin increment of the driven groups is prescribed,
 dw = w_ref(t+h) - w_ref(t) + (w_ref(t) - w(t)) h/(h + tau), and the drive
 torque of each group is what its spin equation above needs for it; the forward
 speed is held by an implicit (C++) spring-damper at the hitch
-(:mod:`vehicle.model`) whose force is logged as the channel ``pull``.
+(:mod:`vehicle.model`) whose force is logged as the channel ``pull``.  The
+speed equation above keeps that controller's end-of-step force in it
+(:func:`_replay_targets`): dv is the speed change the controller makes, not the
+reference's, so the wheels' loads are linearised at the speed the truck reaches.
 """
 from __future__ import annotations
 
@@ -247,7 +250,7 @@ class ModelItems:
     wheel_torque: list | None = None
 
 
-def _spin_solver(groups, inertia, h, mass, engine, prescribed, step=None):
+def _spin_solver(groups, inertia, h, mass, engine, prescribed, step=None, held=0.0):
     """The linearly implicit spin step (module docstring) for these spin groups,
     as straight-line code generated once per model: the same arithmetic as a
     loop over the groups and their wheels, unrolled, so that the per-step cost of
@@ -262,15 +265,18 @@ def _spin_solver(groups, inertia, h, mass, engine, prescribed, step=None):
     prescribed : bool, replay (the driven groups' increment dw_ref is imposed)
     step : callable or None, ``Driveline.implicit_step`` to call directly at full
         throttle (the stabilised case), skipping ``engine``
+    held : float, replay: h (k_c h + d_c) [kg] of the hitch's speed controller, whose
+        end-of-step force on the truck is fx_ctrl - (k_c h + d_c) dv (``fx_other``
+        holds fx_ctrl, :func:`_replay_targets`)
 
     Returns
     -------
-    solve(U, r, kU, kV, fx_other, w_in, dv_ref, dw_ref, th) ->
+    solve(U, r, kU, kV, fx_other, w_in, dw_ref, th) ->
         (dw per wheel [rad/s] (its group's), dv [m/s], drive torque per wheel [N m]
         (its group's c_g M shared by the group's wheels), M [N m])
     """
     n = 1 + max(i for mem, _ in groups for i in mem)
-    lines = ["def solve(U, r, kU, kV, fx_other, w_in, dv_ref, dw_ref, th):"]
+    lines = ["def solve(U, r, kU, kV, fx_other, w_in, dw_ref, th):"]
     driven = [g for g, (_, c) in enumerate(groups) if c > 0.0]
     for g, (mem, c) in enumerate(groups):
         lines += [f"    a{g} = {sum(inertia[i] for i in mem)!r} + h * ("
@@ -283,10 +289,15 @@ def _spin_solver(groups, inertia, h, mass, engine, prescribed, step=None):
         if c > 0.0:
             lines.append(f"    be{g} = {h * c!r} / a{g}")
     G = range(len(groups))
-    lines += ["    den = mass - h * (" + " + ".join(f"kV[{i}]" for i in range(n)) + " + "
-              + " + ".join(f"k{g} * ga{g}" for g in G) + ")",
-              "    num = fx_other + " + " + ".join(f"U[{i}]" for i in range(n)) + " + "
-              + " + ".join(f"k{g} * al{g}" for g in G),
+    # the truck's speed equation; in a replay the driven groups turn by dw_ref and
+    # the hitch's controller holds the speed
+    free = [g for g in G if not (prescribed and g in driven)]
+    lines += ["    den = " + repr(mass + held) + " - h * ("
+              + " + ".join(f"kV[{i}]" for i in range(n))
+              + "".join(f" + k{g} * ga{g}" for g in free) + ")",
+              "    num = fx_other + " + " + ".join(f"U[{i}]" for i in range(n))
+              + "".join(f" + k{g} * al{g}" for g in free)
+              + "".join(f" + k{g} * dw_ref" for g in G if g not in free),
               "    P = h * num / den"]
     of = {i: g for g, (mem, _) in enumerate(groups) for i in mem}
     wheels = range(n)
@@ -308,7 +319,7 @@ def _spin_solver(groups, inertia, h, mass, engine, prescribed, step=None):
                   + ", ".join(f"{groups[of[i]][1] / len(groups[of[i]][0])!r} * M"
                               for i in wheels) + "], M"]
     else:
-        lines += ["    dv = dv_ref"]
+        lines += ["    dv = P"]
         lines += [f"    t{g} = (a{g} * dw_ref + h * (b{g} + v{g} * dv)) / h" for g in driven]
         lines += [f"    d{g} = dw_ref" if g in driven else f"    d{g} = al{g} + ga{g} * dv"
                   for g in G]
@@ -541,9 +552,11 @@ class TerrainBinding:
         check_forces = _force_check(names)
         stiffnesses = _stiffnesses(veps)
         newton = _second_newton(evaluate, driven_wheels, newton_slip, veps)
+        k_c, d_c = it.controller_gains
         solve = _spin_solver([(tuple(g), c) for g, c in zip(groups, share)],
                              list(it.spin_inertia), h, it.total_mass, engine,
-                             replay is not None, implicit_step if stabilise else None)
+                             replay is not None, implicit_step if stabilise else None,
+                             h * (k_c * h + d_c) if replay is not None else 0.0)
         apply_loads = _load_writer(list(it.wheel_force), list(it.spin_load), groups, axle_loads,
                                    mbs.SetLoadParameter, it.wheel_torque)
         targets = _replay_targets(replay, it, h, n_steps, mbs) if replay is not None else None
@@ -588,12 +601,13 @@ class TerrainBinding:
                 fx_other += fx_d
             vc = v[ic_x]
             if targets is not None:
-                dv_ref, dw_ref, pull = targets(t, vc, w_in)
+                fx_ctrl, dw_ref, pull = targets(t, vc, w_in)
+                fx_other += fx_ctrl
             else:
-                dv_ref = dw_ref = 0.0
+                dw_ref = 0.0
             kU, kV = stiffnesses(st, w, vx) if stabilise else (zeros, zeros)
             Ub = U
-            dww, dv, tw, M = solve(Ub, r, kU, kV, fx_other, w_in, dv_ref, dw_ref, th)
+            dww, dv, tw, M = solve(Ub, r, kU, kV, fx_other, w_in, dw_ref, th)
             if stabilise:
                 try:
                     Ub2 = newton(x, z, vz, vx, w, st, kU, kV, dww, dv)
@@ -601,7 +615,7 @@ class TerrainBinding:
                     return diverged(t, str(err))
                 if Ub2 is not None:
                     Ub = Ub2
-                    dww, dv, tw, M = solve(Ub, r, kU, kV, fx_other, w_in, dv_ref, dw_ref, th)
+                    dww, dv, tw, M = solve(Ub, r, kU, kV, fx_other, w_in, dw_ref, th)
                     n_newton[0] += 1
             bad = apply_loads(Ub, kU, kV, dww, dv, R, N, tw, r, M)
             if bad is not None:
@@ -725,11 +739,22 @@ def _second_newton(evaluate, driven_wheels, newton_slip, veps):
 
 
 def _replay_targets(replay, it, h, n_steps, mbs):
-    """targets(t, vc, w_in) -> (dv_ref [m/s], dw_ref [rad/s], pull [N]) of a
-    :class:`Replay`: the speed and spin increments prescribed for the step, and
-    the speed controller's pull at this state; it moves the controller's offset
-    to the next reference point (implicit f = k (x_h - x_h0 - s_ref) + d (v_h - v_ref)
-    at t + h)."""
+    """targets(t, vc, w_in) -> (fx_ctrl [N], dw_ref [rad/s], pull [N]) of a
+    :class:`Replay`: the spin increment prescribed for the step, the speed
+    controller's pull at this state, and the explicit part fx_ctrl of its force on
+    the truck at the end of the step; it moves the controller's offset to the next
+    reference point.
+
+    The controller is the implicit spring-damper pull = k (x_h - x_h0 - s_ref) +
+    d (v_h - v_ref) (its offset x_h0 + s_ref + d/k v_ref); over the step, with the
+    hitch at x_h + h (vc + dv) (implicit Euler) and the offset moved by ds_ref +
+    d/k dv_ref, its pull at the end is pull + k (h vc - ds_ref) - d dv_ref +
+    (k h + d) dv.  Its force on the truck is -pull: fx_ctrl = -(pull + k (h vc -
+    ds_ref) - d dv_ref), and -(k h + d) dv enters the speed equation (the
+    ``held`` mass of :func:`_spin_solver`).  So the spin step predicts the speed
+    change the controller will make, not the reference's: a wheel's U is stiff in
+    the speed at low speed (ds/dv = -1/v_0), and loads linearised at a speed the
+    truck does not reach jolt it (docs/model.md sec. 9, replay)."""
     import exudyn as exu
     FORCE = exu.OutputVariableType.Force
     get_object, set_object = mbs.GetObjectOutput, mbs.SetObjectParameter
@@ -742,12 +767,13 @@ def _replay_targets(replay, it, h, n_steps, mbs):
 
     def targets(t, vc, w_in):
         kk = min(int(t / h + 0.5), kk_max)       # state at t_kk, target at t_kk+1
-        dv_ref = v_tab[kk + 1] - vc
         dw_ref = (w_tab[kk + 1] - w_tab[kk]) + (w_tab[kk] - w_in) * w_gain
         pull = get_object(ctrl, FORCE)[0]
+        fx_ctrl = -(pull + k_c * (h * vc - (s_tab[kk + 1] - s_tab[kk]))
+                    - d_c * (v_tab[kk + 1] - v_tab[kk]))
         set_object(ctrl, "offset", [x_hitch0 + s_tab[kk + 1] + d_c / k_c * v_tab[kk + 1],
                                     0.0, 0.0])
-        return dv_ref, dw_ref, pull
+        return fx_ctrl, dw_ref, pull
 
     return targets
 

@@ -94,14 +94,12 @@ def test_replaying_softsoils_own_record_reproduces_it(tmp_path, monkeypatch):
     assert summary["definitions"] == replay.DEFINITIONS
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "known regression, open: since R at zero forward speed is booked as min(R, U) for a "
-    "standing wheel pushed by its drive (docs/model.md), replaying softsoil's own replay "
-    "log gives back its hitch force within 6.9 % of the peak, not 3 % (its drive torque "
-    "still within 3 %)"))
 def test_softsoils_own_replay_log_replays_as_it_is(tmp_path):
     """softsoil's own log.csv replays as it is and gives back its own torque and pull
-    (RMS within 3 % of their peaks): a round trip through the same model."""
+    (RMS within 3 % of their peaks): a round trip through the same model.  The log's
+    speed is the one the hitch's controller reached, start-up wiggles included; the
+    spin step must predict the speed the controller makes, or the wheels' loads,
+    stiff in the speed below v_0, jolt the truck (docs/model.md sec. 9, replay)."""
     record = tmp_path / "record.csv"
     replay.make_example_record(record)
     out, again = tmp_path / "replay", tmp_path / "again"
