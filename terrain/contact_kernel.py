@@ -149,6 +149,32 @@ def _cell(x, g):
 
 
 @_jit
+def rut_under_contour(layer, cell, height, r0, d, g):
+    """Depth h_1 [m] of the earlier rut a following wheel reloads: the mean of the
+    record ``layer`` (loaded depths per cell [m]) over the cells under its
+    load-bearing contour, from its centre's ``cell`` (the rut bottom) to the entry
+    point L ahead (docs/model.md sec. 7.3), L = sqrt(d0 (D - d0)) with d0 = r0 -
+    height - layer[cell] the undeformed tire's penetration below the rut at its
+    centre (r0 = D/2 = ``r0``, D = ``d`` [m], ``height`` of the centre [m]); the
+    centre's cell alone where the tire does not reach below it.  The contour loads
+    the soil over all of [x, x + L] (docs/model.md step 2, sec. 5: the contour
+    z'(x) = dz sqrt(x/L) below the rebounded surface), so a rut whose depth steps
+    is met over L of travel, not at one cell."""
+    h = layer[cell]
+    d0 = r0 - height - h
+    if not (0.0 < d0 < r0):
+        return h
+    last = cell + int(math.sqrt(d0 * (d - d0)) / g[G_CELL_SIZE] + 0.5)
+    cells = int(g[G_CELLS])
+    if last > cells - 1:
+        last = cells - 1
+    total = 0.0
+    for j in range(cell, last + 1):
+        total += layer[j]
+    return total / (last - cell + 1)
+
+
+@_jit
 def evaluate_all(inp, out, params, layers, guess, g, info):
     """Contact state of every wheel (terrain.soft_soil.SoftSoilContact.evaluate).
 
@@ -184,7 +210,8 @@ def evaluate_all(inp, out, params, layers, guess, g, info):
             info[0], info[1] = i, x
             return OFF_TRACK
         reads = int(p[READS])
-        h1 = 0.0 if reads < 0 else layers[reads, cell]
+        h1 = 0.0 if reads < 0 else rut_under_contour(layers[reads], cell, inp[IN_HEIGHT, i],
+                                                      p[R0], p[D], g)
         ku = ze = 0.0
         if h1 > 0.0:       # the earlier rut, rebounded by z_e (terrain.sinkage)
             ku = reload_modulus_kernel(p[K_MOD], p[N_EXP], p[K0], p[AU], h1)

@@ -17,8 +17,9 @@ accepted step the rut the wheel leaves is written into its track.
 
 Multi-pass: wheels with the same lateral position share a track; the first
 (front) wheel runs on fresh soil, each following wheel reads the rut left by
-the wheel before it and reloads it elastically up to the pressure it carried,
-then follows the virgin curve (docs/model.md "Multi-pass"; Wong 2010, sec. 2.4.3).
+the wheel before it (its mean under the wheel's contour, from the centre to the
+entry point L ahead: terrain.contact_kernel.rut_under_contour) and reloads it
+elastically up to the pressure it carried, then follows the virgin curve (docs/model.md "Multi-pass"; Wong 2010, sec. 2.4.3).
 Each wheel reads the layer of the wheel before it, never its own, so a wheel
 spinning in place does not dig itself in (no slip-sinkage in the paper's model).
 

@@ -222,6 +222,52 @@ def test_drive_off_has_no_torque_spike(default_run):
     assert log["throttle"][0] < 0.01 and log["throttle"][-1] == 1.0
 
 
+
+def test_the_rear_wheels_meet_the_front_ruts_without_a_spike(default_run):
+    """Where the rear wheels leave the drive-in rut (x = 0, t about 5.9 s) the front
+    rut steps: 7.62 cm where the front wheels stood at their static load, 7.07 cm
+    where the launch unloaded them, 7.37 cm of the drive-in behind.  A following
+    wheel reloads that rut under its whole contour [x, x + L] (docs/model.md sec.
+    7.3), so between two logged samples the rut it reads, the mean over the contour,
+    moves by at most dh = (v dt + 2 dc) / L (h_max - h_min) (dt: the log's interval,
+    dc: the record's cell, L: the rear wheels' smallest contact length, h over the
+    front ruts they crossed).  In the cruise nothing else moves R: the compaction in
+    the rut, R_c = B k (h2^(n+1) - h1^(n+1)) / (n+1) (paper eq. 5 from h1,
+    docs/model.md sec. 5), moves by B k h1^n dh per wheel while the wheel's height,
+    and with it the rut bottom h2, stays put (the instantaneous response, the
+    largest: settled at its load the wheel gives back more than half of it), so
+    |dR| <= 2 B k h_max^n dh [N], about 0.25 kN here.  Read at the centre's cell
+    alone, the rut the rear wheels met stepped by 3 mm within one sample and R by
+    0.70 kN at t = 5.95 s."""
+    settings, run = default_run
+    log, s = run.log, run.summary
+    truck = settings.truck
+    tire = truck.axles[-1].tire
+    B, R0, D = tire.width, 0.5 * tire.diameter, tire.diameter
+    k, n = settings.soil.modulus(B), settings.soil.n
+    # from 1 m before the rear wheels reach the front wheels' start to the brake
+    cruise = (log["distance"] >= truck.wheelbase - 1.0) & (log["time"] < s["brake_start_time_s"])
+    assert cruise.sum() > 100 and np.ptp(log["speed"][cruise]) < 0.05   # a cruise
+    x_rear = log["distance"][cruise] - truck.wheelbase
+    dt = float(np.max(np.diff(log["time"][cruise])))
+    v = float(np.max(log["speed"][cruise]))
+    x, h_left = run.ruts["FL"]
+    h_right = run.ruts["FR"][1]
+    dc = float(x[1] - x[0])
+    lengths = []
+    for rear, front in (("RL", h_left), ("RR", h_right)):
+        d0 = R0 - run.wheel_heights[rear][cruise] - np.interp(x_rear, x, front)
+        lengths.append(np.sqrt(d0 * (D - d0)))
+    L = float(np.min(lengths))
+    crossed = (x >= x_rear.min()) & (x <= x_rear.max() + L)
+    h = np.concatenate([h_left[crossed], h_right[crossed]])
+    assert np.max(np.abs(np.diff(h_left[crossed]))) > 2e-3      # the rut does step
+    dh = (v * dt + 2.0 * dc) / L * float(np.ptp(h))
+    bound = 2.0 * B * k * float(np.max(h)) ** n * dh
+    steps = np.abs(np.diff(log["rolling_resistance"][cruise]))
+    assert np.max(steps) <= bound
+
+
 # --------------------------------------------------------- no standstill
 def test_maximum_time_without_standstill_is_an_invalid_test(tmp_path, capsys):
     # README: a run without the test's end state writes its outputs with

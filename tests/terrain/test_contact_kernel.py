@@ -311,3 +311,25 @@ def test_the_tow_test_is_the_same_compiled_and_in_python(drive_off):
         np.testing.assert_allclose(got.log[key], col, rtol=0.0, atol=1e-4 * scale,
                                    err_msg=key)
     assert np.max(want.log["speed"]) > 0.5          # the truck drove off: a real test
+
+
+def test_a_following_wheel_reads_the_rut_under_its_contour():
+    """The rut a following wheel reloads is the mean of the record over its contour,
+    the cells from its centre to the entry point L ahead (docs/model.md sec. 7.3),
+    L = sqrt(d0 (D - d0)), d0 = r0 - height - h(centre).  A rut stepping from 7 to
+    8 cm at cell 100, D = 1.25 m, d0 = 0.05 m: L = sqrt(0.05 * 1.2) = 0.245 m, 24
+    cells of 1 cm ahead, 25 read; a centre at cell 90 reads 10 cells of 7 cm and 15 of
+    8 cm, 7.6 cm; a wheel off the ground reads its centre's cell; at the end of the
+    record the window is cut."""
+    from terrain.contact_kernel import G_CELL_SIZE, G_CELLS, SETTINGS, rut_under_contour
+    cells = 200
+    g = np.zeros(SETTINGS)
+    g[G_CELL_SIZE], g[G_CELLS] = 0.01, cells
+    layer = np.where(np.arange(cells) < 100, 0.07, 0.08)
+    D = 1.25
+    r0 = 0.5 * D
+    height = r0 - 0.07 - 0.05
+    assert rut_under_contour(layer, 90, height, r0, D, g) == pytest.approx(0.076, abs=1e-12)
+    assert rut_under_contour(layer, 70, height, r0, D, g) == pytest.approx(0.07, abs=1e-12)
+    assert rut_under_contour(layer, 90, r0, r0, D, g) == 0.07          # off the ground
+    assert rut_under_contour(layer, 190, r0 - 0.08 - 0.05, r0, D, g) == pytest.approx(0.08)
