@@ -33,7 +33,6 @@ blocks are computed the same way by any executor, so the maps are identical.
 from __future__ import annotations
 
 import math
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path

@@ -59,29 +59,22 @@ from __future__ import annotations
 
 import csv
 import math
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 import terrain
-from scenarios.io import csv_input, output
+from scenarios.io import output
 from scenarios.io.progress import ProgressBar
 from scenarios.runtime import interrupt
 from scenarios.runtime.executor import SerialExecutor, make_executor
+from terrain.soil import PARAMETERS, UNITS, in_range, range_text
 from terrain.units import BAR
 from vehicle.steady_state import FULL_SLIP_FORCES, driving_on, full_slip_forces
 
 METHODS = ("steady", "tow-test")
 
-#: The drawn soil parameters (SI): k [N/m^(2+n)], n [-], c [Pa], phi [rad], K [m].
-PARAMETERS = ("k", "n", "c", "phi", "K")
-UNITS = {"k": "N/m^(2+n)", "n": "-", "c": "Pa", "phi": "rad", "K": "m"}
-#: Valid range of each parameter: (low, high, low_open, high_open), as terrain.Soil checks.
-LIMITS = {"k": (0.0, 1e12, True, False), "n": (0.0, 2.0, True, False),
-          "c": (0.0, 1e6, False, False), "phi": (0.0, math.radians(60.0), False, True),
-          "K": (0.0, 1.0, True, False)}
 #: Largest relative standard deviation accepted by --spread.
 MAX_SPREAD = 1.0
 #: Rounds of redrawing rejected values before the spread counts as too wide.
@@ -114,22 +107,6 @@ def mean_parameters(soil: terrain.Soil, width: float) -> dict:
     """The soil's k (modulus at the tire width, for Bekker soils), n, c, phi, K in SI."""
     return {"k": float(soil.modulus(width)), "n": float(soil.n), "c": float(soil.c),
             "phi": float(soil.phi), "K": float(soil.K)}
-
-
-def valid_mask(name: str, values) -> np.ndarray:
-    """True where ``values`` of parameter ``name`` are inside its valid range (LIMITS)."""
-    low, high, low_open, high_open = LIMITS[name]
-    x = np.asarray(values, dtype=float)
-    ok = np.isfinite(x)
-    ok &= (x > low) if low_open else (x >= low)
-    ok &= (x < high) if high_open else (x <= high)
-    return ok
-
-
-def _range_text(name: str) -> str:
-    low, high, low_open, high_open = LIMITS[name]
-    hi = f"{math.degrees(high):g} deg" if name == "phi" else f"{high:g}"
-    return f"{'(' if low_open else '['}{low:g}, {hi}{')' if high_open else ']'}"
 
 
 def parse_spread(items) -> dict:
@@ -193,7 +170,7 @@ def draw_normal(mean: dict, spread: dict, samples: int, rng: np.random.Generator
         x = mean[name] * (1.0 + spread[name] * z[:, j])
         count = 0
         for _ in range(MAX_REDRAW_ROUNDS):
-            bad = ~valid_mask(name, x)
+            bad = ~in_range(name, x)
             if not bad.any():
                 break
             count += int(bad.sum())
@@ -201,7 +178,7 @@ def draw_normal(mean: dict, spread: dict, samples: int, rng: np.random.Generator
         else:
             raise ValueError(f"--spread {name} = {spread[name]!r}: after {MAX_REDRAW_ROUNDS} "
                              f"rounds of redrawing, {int(bad.sum())} value(s) are still "
-                             f"outside the valid range {_range_text(name)} {UNITS[name]} "
+                             f"outside the valid range {range_text(name)} {UNITS[name]} "
                              f"around the mean {mean[name]:.6g}; use a smaller spread")
         values[name] = x
         redraws[name] = count
@@ -210,70 +187,6 @@ def draw_normal(mean: dict, spread: dict, samples: int, rng: np.random.Generator
                  {"kind": "normal", "relative_sd": dict(spread),
                   "truncation": "values outside the valid range are redrawn",
                   "mean": dict(mean)})
-
-
-def read_samples_file(path) -> tuple[dict, list]:
-    """Measured soil samples from a CSV (SI columns k, n, c, phi or phi_deg, K;
-    UTF-8 with or without byte-order mark, ``,`` or ``;``, ``#`` comment lines).
-    Returns ``({name: array}, ignored column names)``.  A column that is not
-    recognised but reads as a missing parameter (another case, a unit or quotes
-    in the header: ``"K [m]"``, ``PHI``) is an error: it must not silently drop
-    that parameter's spread."""
-    flag = "--samples-file"
-    table = csv_input.read_table(path, flag)
-    path, columns = table.path, table.header
-    if "phi" in columns and "phi_deg" in columns:
-        raise ValueError(f"{flag} {path}: give the column phi [rad] or phi_deg [deg], "
-                         f"not both")
-    valid = (*PARAMETERS, "phi_deg")
-    known = [c for c in columns if c in valid]
-    ignored = csv_input.unknown_columns(columns, valid)
-    absent = [n for n in PARAMETERS if n not in known and not (n == "phi" and "phi_deg" in known)]
-    meant = {c: _meant_parameter(c, absent) for c in ignored}
-    meant = {c: m for c, m in meant.items() if m}
-    valid_text = "valid columns: k [N/m^(2+n)], n [-], c [Pa], phi [rad] or phi_deg [deg], K [m]"
-    if meant:
-        c, m = next(iter(meant.items()))
-        raise ValueError(f"{flag} {path}: column {c!r} is not recognised and parameter "
-                         f"{m!r} is missing; name the column exactly {m!r} (SI units, "
-                         f"case-sensitive); {valid_text}")
-    if not known:
-        raise ValueError(csv_input.missing_message(flag, path, absent, columns, valid) +
-                         f"; {valid_text}")
-    table_out = {("phi" if c == "phi_deg" else c): [] for c in known}
-    for row_no, (line, cells) in enumerate(zip(table.lines, table.rows), start=1):
-        row = dict(zip(columns, cells))
-        for c in known:
-            value = output.csv_number(row.get(c) or "", f"{flag} {path}, data row "
-                                                        f"{row_no}, column {c!r}",
-                                      finite=False)   # valid_mask judges the value
-            name = "phi" if c == "phi_deg" else c
-            if c == "phi_deg":
-                value = math.radians(value)
-            if not valid_mask(name, value):
-                shown = f"{math.degrees(value):g} deg" if name == "phi" else \
-                    f"{value!r} {UNITS[name]}"
-                raise ValueError(f"{flag} {path}, data row {row_no}, column {c!r}: {shown} "
-                                 f"is outside the valid range {_range_text(name)}"
-                                 f"{'' if name in ('phi', 'n') else ' ' + UNITS[name]}")
-            table_out[name].append(value)
-    rows = len(next(iter(table_out.values())))
-    if rows < 2:
-        raise ValueError(f"{flag} {path} has {rows} data row(s); a bootstrap needs at least 2")
-    return {k: np.array(v) for k, v in table_out.items()}, ignored
-
-
-def _meant_parameter(column: str, absent) -> str | None:
-    """The missing parameter a header cell reads as once case, quotes, spaces and a
-    unit in brackets are set aside (``"K [m]"`` -> K, ``"PHI_DEG"`` -> phi_deg),
-    or None."""
-    core = re.sub(r"[\[(].*$", "", column).strip().strip("'\"").strip()
-    for name in (*absent, *(["phi_deg"] if "phi" in absent else [])):
-        if core == name or core.lower() == name.lower():
-            if name.lower() == "k" and core in ("k", "K") and core != name:
-                continue            # k and K are two parameters: the case decides
-            return name
-    return None
 
 
 def draw_bootstrap(mean: dict, table: dict, samples: int, rng: np.random.Generator,

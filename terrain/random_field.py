@@ -43,10 +43,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from terrain.soil import PARAMETERS   # the column order of the field's arrays
 from terrain.validation import check_range
-
-#: The parameters of the field, in the column order of its arrays.
-PARAMETERS = ("k", "n", "c", "phi", "K")
 #: Bounded parameters and their open interval (lo, hi), logistic transform.
 BOUNDED = {"n": (0.0, 2.0), "phi": (0.0, math.radians(60.0))}
 #: Largest relative standard deviation of a parameter.

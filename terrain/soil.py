@@ -9,10 +9,12 @@ Users add their own from a TOML file with :func:`load_soils`.
 from __future__ import annotations
 
 import math
-from terrain.toml_file import read_toml
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+import numpy as np
+
+from terrain.toml_file import read_toml
 from terrain.validation import check_range
 
 #: Reference width [m] at which published (k_c, k_phi) soils are folded into a
@@ -20,6 +22,32 @@ from terrain.validation import check_range
 #: Chrono tire used now is 0.385 m wide).  The
 #: wheel-soil model refolds them at the actual tire width (:meth:`Soil.modulus`).
 REFERENCE_WIDTH = 0.375
+
+#: The five Bekker-Janosi parameters that a soil sample or a random field draws (SI).
+PARAMETERS = ("k", "n", "c", "phi", "K")
+#: Their units.
+UNITS = {"k": "N/m^(2+n)", "n": "-", "c": "Pa", "phi": "rad", "K": "m"}
+#: Valid range of each, as :class:`Soil` checks it: (low, high, low_open, high_open).
+LIMITS = {"k": (0.0, 1e12, True, False), "n": (0.0, 2.0, True, False),
+          "c": (0.0, 1e6, False, False), "phi": (0.0, math.radians(60.0), False, True),
+          "K": (1e-4, 1.0, False, False)}
+
+
+def in_range(name: str, values) -> np.ndarray:
+    """True where ``values`` of parameter ``name`` lie inside its valid range (LIMITS)."""
+    low, high, low_open, high_open = LIMITS[name]
+    x = np.asarray(values, dtype=float)
+    ok = np.isfinite(x)
+    ok &= (x > low) if low_open else (x >= low)
+    ok &= (x < high) if high_open else (x <= high)
+    return ok
+
+
+def range_text(name: str) -> str:
+    """The valid range of parameter ``name`` as text, phi in degrees: ``[0, 60 deg)``."""
+    low, high, low_open, high_open = LIMITS[name]
+    hi = f"{math.degrees(high):g} deg" if name == "phi" else f"{high:g}"
+    return f"{'(' if low_open else '['}{low:g}, {hi}{')' if high_open else ']'}"
 
 
 @dataclass(frozen=True)
@@ -79,11 +107,10 @@ class Soil:
     notes: dict = field(default_factory=dict, compare=False)
 
     def __post_init__(self):
-        check_range("soil.k", self.k, 0.0, 1e12, "N/m^(2+n)", low_open=True)
-        check_range("soil.n", self.n, 0.0, 2.0, "-", low_open=True)
-        check_range("soil.c", self.c, 0.0, 1e6, "Pa")
-        check_range("soil.phi", self.phi, 0.0, math.radians(60.0), "rad", high_open=True)
-        check_range("soil.K", self.K, 1e-4, 1.0, "m")
+        for name in PARAMETERS:
+            low, high, low_open, high_open = LIMITS[name]
+            check_range(f"soil.{name}", getattr(self, name), low, high, UNITS[name],
+                        low_open=low_open, high_open=high_open)
         check_range("soil.gamma", self.gamma, 0.0, 3e4, "N/m^3", low_open=True)
         check_range("soil.reload_base", self.reload_base, 0.0, 1e13, "N/m^3", low_open=True)
         check_range("soil.reload_slope", self.reload_slope, 0.0, 1e13, "N/m^4")

@@ -16,7 +16,8 @@ from scenarios.cli.options import (add_calibration_option, add_terrain_option,
 from scenarios.field_monte_carlo import run_field_monte_carlo
 from scenarios.io.terrain_file import load_terrain
 from scenarios.monte_carlo import (METHODS, MonteCarloSettings, SampleFailed, parse_spread,
-                                   read_samples_file, run_monte_carlo, write_monte_carlo)
+                                   run_monte_carlo, write_monte_carlo)
+from scenarios.io.soil_samples import read_samples_file
 from scenarios.runtime.executor import make_executor
 from terrain.soil import resolve_soils
 from vehicle.tire import check_pressure_bar

@@ -35,6 +35,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from scenarios.io.soil_samples import read_samples_file
 from terrain.toml_file import read_toml
 from terrain.random_field import PARAMETERS, FieldSpec, correlation_from_samples
 from terrain.soil import resolve_soils, soil_from_mapping
@@ -102,7 +103,6 @@ def load_terrain(path, soil_file=None) -> TerrainMap:
 
 
 def _random(table, where, path, soil):
-    from scenarios.monte_carlo import read_samples_file
     where = f"{where}, [random]"
     if not isinstance(table, dict):
         raise ValueError(f"{where}: expected a table")

@@ -14,6 +14,7 @@ import pytest
 import terrain
 from scenarios import cli
 from scenarios import monte_carlo as mc
+from scenarios.io.soil_samples import read_samples_file
 from scipy.optimize import brentq
 
 from scenarios.pressure_study import steady_row
@@ -140,7 +141,7 @@ def test_zero_spread_tow_test_equals_one_deterministic_run(tmp_path):
 def test_samples_file_is_bootstrapped_row_by_row(tmp_path):
     assert EXAMPLE.read_text().startswith("# made by softsoil")
     assert EXAMPLE.read_text().splitlines()[0].endswith("; not measured data")
-    table, ignored = mc.read_samples_file(EXAMPLE)
+    table, ignored = read_samples_file(EXAMPLE)
     assert ignored == [] and len(table["k"]) > 20
     out = tmp_path / "boot"
     assert run(out, "--samples-file", str(EXAMPLE), "--samples", "50", "--pressures", "1.5") == 0
@@ -254,7 +255,7 @@ def test_excel_samples_file_with_bom_and_semicolons_keeps_every_column(tmp_path)
     ignored and the result had no spread in k."""
     f = tmp_path / "excel.csv"
     f.write_bytes(b"\xef\xbb\xbf" + "k;n\n1.2e6;0.56\n1.4e6;0.56\n".encode())
-    table, ignored = mc.read_samples_file(f)
+    table, ignored = read_samples_file(f)
     assert ignored == [] and list(table["k"]) == [1.2e6, 1.4e6]
 
 
@@ -265,7 +266,7 @@ def test_a_header_that_reads_as_a_missing_parameter_is_refused(tmp_path, header,
     f.write_text(f"{header}\n0.02,0.5\n0.03,0.6\n")
     with pytest.raises(ValueError, match=rf"column {re.escape(repr(column))} is not recognised "
                                          rf"and parameter '{meant}' is missing"):
-        mc.read_samples_file(f)
+        read_samples_file(f)
 
 
 def test_few_samples_warn_that_the_band_rests_on_the_extremes(tmp_path, capsys):

@@ -16,6 +16,7 @@ import pytest
 import terrain
 from scenarios import cli
 from scenarios.io import terrain_file
+from scenarios.io.soil_samples import read_samples_file
 from scenarios.field_monte_carlo import sample_maps
 from scenarios.tow_test import TowTestSettings, build_model, run_tow_test
 from terrain.random_field import FieldSpec, correlation_from_samples
@@ -88,7 +89,6 @@ def test_a_mean_on_a_bound_cannot_spread():
 
 
 def test_correlation_from_samples_is_that_of_the_transformed_columns():
-    from scenarios.monte_carlo import read_samples_file
     table, _ = read_samples_file(SAMPLES_CSV)
     C = correlation_from_samples(table)
     direct = np.corrcoef(np.log(table["k"]), np.log(table["c"]))[0, 1]
