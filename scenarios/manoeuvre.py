@@ -38,6 +38,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import exudyn as exu
 from exudyn.itemInterface import (Force, LoadCoordinate, MarkerNodeCoordinate, Node1D,
                                   ObjectMass1D)
 
@@ -235,7 +236,6 @@ class TowTestManoeuvre:
         self._body, self._local = chassis_body, list(hitch_local)
         self._get_body = mbs.GetObjectOutputBody
         self._set_load = mbs.SetLoadParameter
-        import exudyn as exu
         self._POS, self._VEL = exu.OutputVariableType.Position, exu.OutputVariableType.Velocity
         if self.rope is None:
             return

@@ -69,8 +69,11 @@ from scenarios.io import output
 from scenarios.io.progress import ProgressBar
 from scenarios.runtime import interrupt
 from scenarios.runtime.executor import SerialExecutor, make_executor
+from scenarios.tow_test import TowTestSettings, run_tow_test
 from terrain.soil import PARAMETERS, UNITS, in_range, range_text
 from terrain.units import BAR
+from vehicle.binding import SimulationDiverged
+from vehicle.spec import MAN_451
 from vehicle.steady_state import FULL_SLIP_FORCES, driving_on, full_slip_forces
 
 METHODS = ("steady", "tow-test")
@@ -309,8 +312,6 @@ def tow_job(job) -> dict:
     whether the truck stopped, or ``{"error": ..., "kind": ...}`` when the run
     fails."""
     settings, label = job
-    from scenarios.tow_test import run_tow_test
-    from vehicle.binding import SimulationDiverged
     try:
         s = run_tow_test(settings, progress=False).summary
     except SimulationDiverged as err:
@@ -376,7 +377,6 @@ class MonteCarloSettings:
     table: dict | None = field(default=None, repr=False)
 
     def __post_init__(self):
-        from vehicle.spec import MAN_451
         if self.truck is None:
             self.truck = MAN_451
         if self.method not in METHODS:
@@ -453,7 +453,6 @@ def run_monte_carlo(settings: MonteCarloSettings, executor=None,
         deterministic = [deterministic_steady(settings.truck, mean_soil, float(p))
                          for p in pressures]
     else:
-        from scenarios.tow_test import TowTestSettings
         executor = executor or make_executor()
         name = settings.soil_name or settings.soil.name
         jobs = []

@@ -45,11 +45,15 @@ from pathlib import Path
 
 import numpy as np
 
+from scenarios import tow_test
 from scenarios.io import csv_input, output
 from scenarios.io.progress import ProgressBar
+from scenarios.io.provenance import settings_record
 from scenarios.runtime import interrupt
+from scenarios.uncertainty import band, percent_of_reference
 from terrain.models import model_label
 from terrain.units import BAR
+from vehicle.binding import SimulationDiverged
 from vehicle.steady_state import FULL_SLIP_FORCES, driving_on, full_slip_forces
 from vehicle.steady_state import driving_slip as vehicle_driving_slip
 from vehicle.tire import check_pressure_bar
@@ -170,8 +174,6 @@ def run_case(job) -> dict:
     folder = Path(runs_dir) / case.key
     stamp = {"run_hash": case.run_hash, "run": case.key}
     if case.method == "time_domain":
-        from scenarios import tow_test
-        from vehicle.binding import SimulationDiverged
         try:
             run = tow_test.run_tow_test(case.settings, progress=False)
         except SimulationDiverged as err:
@@ -185,7 +187,6 @@ def run_case(job) -> dict:
         row.update(stopped=s["stopped"], wall_time_s=s["wall_time_s"])
     else:
         row = steady_row(case.settings)
-        from scenarios.io.provenance import settings_record
         with output.atomic_directory(folder, RUN_COMMAND, **stamp) as tmp:
             output.write_json(tmp / "summary.json", {**row,
                                                      "settings": settings_record(case.settings),
@@ -481,7 +482,6 @@ def add_band(rows: list[dict], forces: dict, pressures_bar) -> list[dict]:
     ``{soil: {force: (N, P)}}`` over ``pressures_bar`` (the first the reference);
     ``<column>_p05``/``_p95`` of U, R, T [N] and of each sample's own % of its
     reference pressure.  Other rows get NaN (the time domain stays at the mean)."""
-    from scenarios.uncertainty import band, percent_of_reference
     stats = {}
     for soil, f in forces.items():
         for key in FORCES:

@@ -41,7 +41,10 @@ from pathlib import Path
 
 import numpy as np
 
+import terrain
+from scenarios import tow_test
 from scenarios.io import csv_input, definitions, output, plots
+from scenarios.io.progress import ProgressBar
 from scenarios.runtime import interrupt
 from vehicle.binding import Replay, SimulationDiverged
 
@@ -191,9 +194,6 @@ def compare(record: dict, log: dict) -> dict:
 def run_replay(settings, record: dict, progress=None):
     """Run the model with the record's kinematics imposed; returns the TowTestRun
     (summary: :func:`replay_summary`)."""
-    from scenarios import tow_test
-    from scenarios.io.progress import ProgressBar
-
     t = record["time"] - record["time"][0]
     replay = Replay(time=t, speed=record["speed"], front_spin=record["omega_front"])
     # the record sets the run's length (and the track the ruts are recorded on); the
@@ -249,7 +249,6 @@ def write_replay(run, out_dir, record: dict) -> None:
     """log.csv, summary.json, time_history.png and traction_slip.png of a replay,
     whole or not at all: the traction figure shows the whole record (no brake
     start), the record's rope force beside the model's where it has one."""
-    from scenarios import tow_test
     s = run.summary
     measured = dict(record)
     measured["time"] = record["time"] - record["time"][0]
@@ -277,8 +276,6 @@ EXAMPLE_RECORD = Path(__file__).with_name("data") / "example_record.csv"
 def make_example_record(path=EXAMPLE_RECORD, rate_hz: float = 20.0) -> None:
     """Write an example record from softsoil's own default tow test (loam, 7.5 bar),
     sampled at ``rate_hz`` [Hz]; its header says that it is not measured data."""
-    import terrain
-    from scenarios import tow_test
     run = tow_test.run_tow_test(tow_test.TowTestSettings(soil=terrain.SOILS["loam"],
                                                          inflation=7.5e5, soil_name="loam"),
                                 progress=False)

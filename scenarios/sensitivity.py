@@ -22,6 +22,7 @@ Outputs, written whole (scenarios.io.output.atomic_directory):
 """
 from __future__ import annotations
 
+import csv
 from dataclasses import dataclass
 
 import numpy as np
@@ -173,7 +174,6 @@ def sensitivity_figure(rows: list, path) -> None:
 
 def write_sensitivity(result: SensitivityResult, out_dir) -> None:
     """sensitivity.csv, sensitivity.png and summary.json, written whole."""
-    import csv
     with output.atomic_directory(out_dir, COMMAND) as tmp:
         with open(tmp / "sensitivity.csv", "w", newline="") as f:
             w = csv.writer(f)

@@ -30,14 +30,17 @@ import numpy as np
 import terrain
 from scenarios.io import definitions, output, terrain_report
 from scenarios.io.progress import ProgressBar
+from scenarios.io.provenance import settings_record
 from scenarios.manoeuvre import BrakeTruck, Standstill, TowRope, TowTestManoeuvre
 from terrain.models import get_model, model_label
 from terrain.soft_soil import check_time_domain_closure
 from terrain.units import BAR
+from terrain.varying_soil import VaryingSoil
+from vehicle.driveline import Driveline
 from vehicle.model import (WHEEL_NAMES, Integration, TruckModel, axle_inflations,
                            static_wheel_heights, step_criterion, wheel_setups)
 from vehicle.spec import MAN_451, TruckSpec
-from vehicle.steady_state import solve_vehicle
+from vehicle.steady_state import driving_slip, solve_vehicle
 
 
 #: Exit status of a run that ended without the test's end state (invalid test).
@@ -435,7 +438,6 @@ def drive_in_slips(settings: TowTestSettings) -> list:
     truck = settings.truck
     slip = 0.0
     if get_model(settings.model).slip_sinkage and settings.terrain_map is None:
-        from vehicle.steady_state import driving_slip
         try:
             slip = driving_slip(truck, settings.soil, settings.inflation,
                                 closure=settings.closure, model=settings.model)
@@ -482,7 +484,6 @@ def drive_in_loads(settings: TowTestSettings) -> list:
     loads, the ruts behind the start were deeper than the ruts made after it, and
     the rear wheels met a ledge where they crossed the front wheels' start: a
     spike of R and of the rear load.)"""
-    from vehicle.steady_state import driving_slip, solve_vehicle
     truck = settings.truck
     try:
         slip = driving_slip(truck, settings.soil, settings.inflation,
@@ -498,7 +499,6 @@ def build_model(settings: TowTestSettings, replay=None, travel: float | None = N
     """The TruckModel on soft soil for these settings, at its static equilibrium
     (front axle at x = 0; the recorded track is long enough for ``max_time`` at
     the powertrain's no-load speed)."""
-    from vehicle.driveline import Driveline
     truck = settings.truck
     setups = wheel_setups(truck, settings.inflation)
     v_max = Driveline(truck.driveline).no_load_axle_speed * 0.5 * max(
@@ -506,7 +506,6 @@ def build_model(settings: TowTestSettings, replay=None, travel: float | None = N
     reach = 1.2 * v_max * settings.max_time if travel is None else 1.2 * travel
     extent = dict(model=settings.model, closure=settings.closure,
                   x_min=-truck.wheelbase - 10.0, x_max=max(400.0, reach + 10.0))
-    from terrain.varying_soil import VaryingSoil
     if settings.terrain_map is not None:
         # a random field is drawn over the track the truck can cover in the run,
         # not over a fixed 400 m; its size is checked before it is allocated
@@ -598,7 +597,6 @@ def provenance_of(run: TowTestRun) -> dict:
     """summary.json's record of how the run was made: ``"settings"`` (every setting
     and the soil's and tires' parameters, scenarios.io.provenance) and
     ``"provenance"`` (softsoil version, command line, input files with SHA-256)."""
-    from scenarios.io.provenance import settings_record
     return {"settings": settings_record(run.settings), "provenance": output.run_provenance()}
 
 

@@ -19,6 +19,7 @@ from scipy.stats import qmc
 from scenarios.io.calibration_file import TIRE, apply_values, split_name
 from scenarios.io.progress import ProgressBar
 from scenarios.io.uncertainty_file import CARCASS_SHARE, REFERENCE_PRESSURE, Spread, scale
+from terrain.closures import DEFAULT_CLOSURE
 from terrain.models import get_model
 from vehicle.steady_state import FULL_SLIP_FORCES, full_slip_forces
 
@@ -69,7 +70,6 @@ def sample_forces(spread: Spread, unit, soils: dict, truck, pressures, model="pa
                   closure=None, progress=None, label="samples") -> dict:
     """U, R, T at full slip for each draw (rows of ``unit``), soil and pressure
     [Pa]: ``{soil: {force: array (N, P)}}``; chunks of :data:`CHUNK` samples."""
-    from terrain import DEFAULT_CLOSURE
     unit = np.atleast_2d(np.asarray(unit, dtype=float))
     p = np.asarray(pressures, dtype=float)[None, :]
     total = len(unit) * len(soils)

@@ -41,6 +41,7 @@ from terrain.jit import pure_python
 from terrain.models import get_model
 from terrain.sinkage import unloaded_depth
 from terrain.soil import Soil
+from terrain.steady_state import solve_wheel
 from terrain.validation import check_range
 
 
@@ -141,7 +142,6 @@ class SoftSoil:
     def static_penetration(self, wheel: WheelSetup, load: float) -> float:
         """Penetration delta = z0 + f0 [m] of the undeformed tire below fresh soil
         under a wheel at rest carrying ``load`` [N] (the steady state, docs/model.md, steps 3-5)."""
-        from terrain.steady_state import solve_wheel
         r = solve_wheel(self.soil, wheel.tire, load, wheel.inflation, 0.0, model=self.options,
                         closure=self.closure)
         return float(r.sinkage + r.deflection)
@@ -253,7 +253,6 @@ class SoftSoilContact:
         for the following wheels), so a truck starting from rest stands in its own ruts
         as after a drive-in (docs/model.md, multi-pass).  Only cells not yet written
         are set."""
-        from terrain.steady_state import solve_wheel
         slips = [0.0] * len(self.wheels) if slips is None else list(slips)
         for i in sorted(range(len(self.wheels)), key=self.pass_number):
             # front wheels first: each following wheel reads the rut of the one ahead
@@ -269,7 +268,6 @@ class SoftSoilContact:
     def static_penetration(self, wheel: int, load: float) -> float:
         """Penetration [m] below z = 0 of wheel ``wheel`` at rest at its initial x under
         ``load`` [N]: the rut it stands in, plus its sinkage and deflection there."""
-        from terrain.steady_state import solve_wheel
         setup = self.setups[wheel]
         h1 = self.prior_rut_depth(wheel, setup.longitudinal_position)
         r = solve_wheel(self.start_soil(wheel), setup.tire, load, setup.inflation, 0.0,

@@ -20,6 +20,7 @@ import numpy as np
 
 from terrain.sinkage import unloaded_depth
 from terrain.soft_soil import SoftSoil, SoftSoilContact
+from terrain.steady_state import solve_wheel
 from terrain.terrain_map import TerrainMap
 
 
@@ -61,7 +62,6 @@ class VaryingSoil(SoftSoil):
 
     def static_penetration(self, wheel, load: float) -> float:
         """As SoftSoil.static_penetration, on the soil at the wheel's start."""
-        from terrain.steady_state import solve_wheel
         r = solve_wheel(self.start_soil(wheel), wheel.tire, load, wheel.inflation, 0.0,
                         model=self.options)
         return float(r.sinkage + r.deflection)

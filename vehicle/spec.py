@@ -16,6 +16,7 @@ layout of a file is described in the README, section "Trucks".
 """
 from __future__ import annotations
 
+import difflib
 import json
 import math
 from dataclasses import dataclass, field, fields
@@ -309,7 +310,6 @@ def _check_source_keys(sources: dict, data: dict, where: str) -> None:
     """A ``[sources]`` key must name a key of the file (a misspelt one would leave
     the value it means without its source); else ValueError naming it and the
     closest valid key."""
-    import difflib
     valid = _dotted_keys(data)
     for key in sources:
         if key not in valid:
@@ -538,7 +538,6 @@ class TruckSpec:
         Returns the text; also writes it to ``path`` if given.  A tire known by
         its name (vehicle.TIRES or vehicle/data/tires) is written by name, any
         other as an inline table."""
-        from vehicle.tire_data import resolve_tire as known_tire
         q = lambda s: json.dumps(s, ensure_ascii=False)  # noqa: E731 - TOML basic string
         num = lambda v: repr(float(v))  # noqa: E731 - shortest round-trip float
         lines = ["# Truck specification (SI units: m, kg, N, s, rad); README, section Trucks",
@@ -564,7 +563,7 @@ class TruckSpec:
             lines += ["", "[[axle]]"]
             lines += [f"{n} = {num(getattr(axle, n))}" for n in _AXLE_NUMBERS]
             try:
-                by_name = known_tire(axle.tire.name) == axle.tire
+                by_name = resolve_tire(axle.tire.name) == axle.tire
             except ValueError:
                 by_name = False
             if by_name:

@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
@@ -453,7 +453,6 @@ def full_slip_forces(spec: TruckSpec, soil, inflation, closure: str = terrain.DE
 
 def _mean_result(a: terrain.WheelResult, b: terrain.WheelResult) -> terrain.WheelResult:
     """The mean of the left and right wheel of a split track (deflection limit: either)."""
-    from dataclasses import fields
     values = {}
     for f in fields(a):
         x, y = getattr(a, f.name), getattr(b, f.name)

@@ -16,8 +16,10 @@ from scenarios.cli.options import (add_calibration_option, add_model_option,
 from scenarios.io import output
 from scenarios.pressure_study import (MEASURED_TOLERANCE, add_percentages, build_cases,
                                       check_measured, read_measured, write_study)
+from scenarios.io.uncertainty_file import read_spread, scale
 from scenarios.runtime.executor import make_executor
 from scenarios.tow_test import TowTestSettings
+from scenarios.uncertainty import SAMPLING, latin_hypercube, sample_forces
 from terrain.models import model_label
 from terrain.soil import resolve_soils
 from terrain.units import BAR
@@ -83,8 +85,6 @@ def _spread(args, soils, truck):
     """The sourced ranges for --samples (None without), checked before any run."""
     if args.samples is None:
         return None
-    from scenarios.io.uncertainty_file import read_spread
-    from scenarios.uncertainty import latin_hypercube
     spread = read_spread(args.spread_file, soils, truck)
     latin_hypercube(spread, args.samples, args.seed)          # checks --samples
     for note in spread.skipped:
@@ -101,8 +101,6 @@ def _band(args, spread, soils, truck, pressures):
     """The steady state for the drawn samples: ``write_study``'s ``band``."""
     if spread is None:
         return None
-    from scenarios.uncertainty import SAMPLING, latin_hypercube, sample_forces
-    from scenarios.io.uncertainty_file import scale
     unit = latin_hypercube(spread, args.samples, args.seed)
     forces = sample_forces(spread, unit, soils, truck, [p * BAR for p in pressures],
                            model=model_from_args(args),

@@ -11,6 +11,7 @@ from __future__ import annotations
 import contextvars
 import csv
 import errno
+import hashlib
 import json
 import math
 import os
@@ -19,6 +20,7 @@ import shutil
 import socket
 import tempfile
 from contextlib import contextmanager
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
 import numpy as np
@@ -35,7 +37,6 @@ _EXTRA = contextvars.ContextVar("softsoil_manifest_extra", default={})
 def softsoil_version() -> str:
     """softsoil's version: the installed distribution's, else pyproject.toml's."""
     try:
-        from importlib.metadata import PackageNotFoundError, version
         return version("softsoil")
     except PackageNotFoundError:
         pass
@@ -268,7 +269,6 @@ def exclusive(target: str | Path, note=None):
     except ImportError:                     # pragma: no cover - not on POSIX
         yield
         return
-    import hashlib
     where = resolve_target(target)
     locks = Path(tempfile.gettempdir()) / f"softsoil-locks-{os.getuid()}"
     locks.mkdir(mode=0o700, exist_ok=True)
