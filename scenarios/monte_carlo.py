@@ -69,7 +69,8 @@ from scenarios.io import output
 from scenarios.io.progress import ProgressBar
 from scenarios.runtime import interrupt
 from scenarios.runtime.executor import SerialExecutor, make_executor
-from scenarios.tow_test import TowTestSettings, run_tow_test
+from scenarios import tow_test
+from scenarios.tow_test import TowTestSettings
 from terrain.soil import PARAMETERS, UNITS, in_range, range_text
 from terrain.units import BAR
 from vehicle.binding import SimulationDiverged
@@ -313,7 +314,7 @@ def tow_job(job) -> dict:
     fails."""
     settings, label = job
     try:
-        s = run_tow_test(settings, progress=False).summary
+        s = tow_test.run_tow_test(settings, progress=False).summary
     except SimulationDiverged as err:
         interrupt.raise_if_interrupted(err)   # Ctrl-C inside Exudyn's step: not a divergence
         return {"error": f"{label}: simulation stopped: {err}", "kind": "diverged"}

@@ -17,6 +17,17 @@ def tire():
     return vehicle.TIRES["14.00 R 20"]
 
 
+@pytest.fixture(scope="session")
+def dask_cluster():
+    """The scheduler address of one Dask LocalCluster (2 worker processes, 1 thread
+    each), shared by every test that compares a Dask run with a local one: starting
+    a cluster and its workers' imports cost seconds, once is enough."""
+    import distributed  # in the test extra: a missing Dask is a failure, not a skip
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None) as cluster:
+        yield cluster.scheduler_address
+
+
 class TerminalRun:
     """A ``softsoil`` subprocess whose stderr is a pseudo-terminal, so that its progress
     bar draws (scenarios.io.progress draws only on a terminal): the bar is the marker

@@ -146,15 +146,11 @@ def test_tilted_planes_give_a_uniform_gradeability_and_go_below_it(tilted):
     assert abs(T[0]) < 1e-3 and T[1] > 100.0
 
 
-def test_a_dask_cluster_gives_the_local_rasters(loam_inputs, loam_map):
-    import distributed  # in the test extra
+def test_a_dask_cluster_gives_the_local_rasters(loam_inputs, loam_map, dask_cluster):
     d, soils, dem, table = loam_inputs
     out = d / "dask"
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
-                                  protocol="tcp", host="127.0.0.1",
-                                  dashboard_address=None) as cluster:
-        assert run(["--soils", soils, "--soil-table", table, "--dem", dem, "--pressures",
-                    *PRESSURES, "--dask", cluster.scheduler_address, "--out", str(out)]) == 0
+    assert run(["--soils", soils, "--soil-table", table, "--dem", dem, "--pressures",
+                *PRESSURES, "--dask", dask_cluster, "--out", str(out)]) == 0
     for name in ("traction.tif", "gradeability.tif", "go.tif", "best_pressure.tif"):
         assert np.array_equal(read(out / name)[0], read(loam_map / name)[0]), name
 
@@ -176,19 +172,15 @@ def test_a_parameter_raster_of_loam_gives_the_class_rasters_traction(tmp_path, l
     assert read(out / "go.tif")[0][0, 0, 0] == 255
 
 
-def test_go_probability_is_seeded_and_the_same_serial_or_on_dask(tmp_path, loam_inputs):
-    import distributed  # in the test extra
+def test_go_probability_is_seeded_and_the_same_serial_or_on_dask(tmp_path, loam_inputs,
+                                                                  dask_cluster):
     _, soils, dem, _ = loam_inputs
     table = tmp_path / "table.toml"
     table.write_text('[class.1]\nsoil = "clayey_soil"\nspread = {k = 0.3, c = 0.3}\n')
     args = ["--soils", soils, "--soil-table", str(table), "--dem", dem, "--pressures", "2.5",
             "--samples", "20", "--seed", "3"]
     assert run([*args, "--workers", "1", "--out", str(tmp_path / "serial")]) == 0
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
-                                  protocol="tcp", host="127.0.0.1",
-                                  dashboard_address=None) as cluster:
-        assert run([*args, "--dask", cluster.scheduler_address,
-                    "--out", str(tmp_path / "dask")]) == 0
+    assert run([*args, "--dask", dask_cluster, "--out", str(tmp_path / "dask")]) == 0
     p, q = (read(tmp_path / f / "go_probability.tif")[0] for f in ("serial", "dask"))
     assert np.array_equal(p, q)
     assert np.all((p >= 0) & (p <= 1)) and np.allclose(p * 20, np.round(p * 20))

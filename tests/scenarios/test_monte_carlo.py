@@ -226,16 +226,13 @@ def test_bad_samples_file_row_names_row_and_column(tmp_path, capsys):
     assert "data row 2" in err and "'n'" in err and "(0, 2]" in err
 
 
-def test_all_cores_and_dask_give_the_same_numbers(tmp_path):
-    import distributed  # in the test extra: a missing Dask is a failure, not a skip
+def test_all_cores_and_dask_give_the_same_numbers(tmp_path, dask_cluster):
     common = ["--samples", "300", "--seed", "5", "--spread", *SPREAD]   # 2 chunks
     assert run(tmp_path / "serial", *common) == 0
     assert run(tmp_path / "pool", *common, "--workers", "2") == 0
     ref = (tmp_path / "serial" / "samples.csv").read_bytes()
     assert (tmp_path / "pool" / "samples.csv").read_bytes() == ref
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None) as cluster:
-        assert run(tmp_path / "dask", *common, "--dask", cluster.scheduler_address) == 0
+    assert run(tmp_path / "dask", *common, "--dask", dask_cluster) == 0
     assert (tmp_path / "dask" / "samples.csv").read_bytes() == ref
 
 

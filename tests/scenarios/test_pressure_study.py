@@ -220,14 +220,12 @@ def test_resume_with_another_truck_runs_again_and_says_what_it_reused(tmp_path, 
         assert U1 > U0 * 1.05, method      # more load on the driven front axle: more U
 
 
-def test_a_dask_cluster_with_two_workers_gives_the_same_numbers(serial_rows, tmp_path):
-    import distributed  # in the test extra: a missing Dask is a failure, not a skip
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None) as cluster:
-        out = tmp_path / "dask"
-        assert cli.main(["pressure-study", "--out", str(out), "--soils", "loam",
-                         "--pressures", "7.5", "1.5", "--dask", cluster.scheduler_address,
-                         "--no-progress"]) == 0
+def test_a_dask_cluster_with_two_workers_gives_the_same_numbers(serial_rows, tmp_path,
+                                                                dask_cluster):
+    out = tmp_path / "dask"
+    assert cli.main(["pressure-study", "--out", str(out), "--soils", "loam",
+                     "--pressures", "7.5", "1.5", "--dask", dask_cluster,
+                     "--no-progress"]) == 0
     assert _forces(read_rows(out)) == _forces(serial_rows)
 
 

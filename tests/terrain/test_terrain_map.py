@@ -337,16 +337,12 @@ def test_bad_terrain_file_is_one_line_and_exit_2(tmp_path, capsys, text, words):
 
 
 # --------------------------------------------------------------- Monte Carlo
-def test_field_monte_carlo_is_the_same_serial_and_on_dask(tmp_path):
-    import distributed  # in the test extra: a missing Dask is a failure, not a skip
+def test_field_monte_carlo_is_the_same_serial_and_on_dask(tmp_path, dask_cluster):
     common = ["monte-carlo", "--method", "tow-test", "--terrain", EXAMPLE, "--samples", "2",
               "--pressures", "7.5", "--no-progress"]
     assert cli.main([*common, "--out", str(tmp_path / "serial"), "--workers", "1"]) == 0
     ref = (tmp_path / "serial" / "samples.csv").read_text()
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None) as cluster:
-        assert cli.main([*common, "--out", str(tmp_path / "dask"), "--dask",
-                         cluster.scheduler_address]) == 0
+    assert cli.main([*common, "--out", str(tmp_path / "dask"), "--dask", dask_cluster]) == 0
     assert (tmp_path / "dask" / "samples.csv").read_text() == ref
     rows = [r.split(",") for r in ref.splitlines()]
     T = rows[0].index("traction_N")
