@@ -52,7 +52,6 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 import numpy as np
-from scipy.optimize import least_squares
 
 import terrain
 from scenarios.io import calibration_file, output
@@ -294,6 +293,7 @@ def calibrate(rows: list[dict], soils: dict, truck, names, start: dict | None = 
     ``start``: start values
     [SI] of some parameters (default: the soils' and the truck's own values).
     Raises ValueError for every refusal listed in the module docstring."""
+    from scipy.optimize import least_squares   # lazy: scipy.optimize slows start-up
     names = list(names)
     if not names:
         raise ValueError("--fit: name at least one parameter (see softsoil calibrate --list)")

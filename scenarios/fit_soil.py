@@ -35,7 +35,6 @@ from pathlib import Path
 import numpy as np
 
 from scenarios.io import csv_input, output
-from terrain import fitting
 from terrain.soil import REFERENCE_WIDTH, soil_from_mapping
 
 #: Folder of the example records shipped with the project.
@@ -98,6 +97,7 @@ class FitRun:
 
 def fit_records(plates=None, shear=None) -> FitRun:
     """Read the plate and/or shear record (paths) and fit them (terrain.fitting)."""
+    from terrain import fitting   # lazy here and below: scipy.optimize slows start-up
     run = {"plates": None if plates is None else str(plates),
            "shear": None if shear is None else str(shear)}
     if plates is not None:
@@ -148,6 +148,7 @@ def _pm(value, err, fmt=".4g"):
 
 def format_fits(run: FitRun) -> str:
     """Readable text of the fitted values, standard errors and fit quality."""
+    from terrain.fitting import UNITS
     lines = []
     for fit, record in ((run.plate_fit, run.plates), (run.shear_fit, run.shear)):
         if fit is None:
@@ -165,7 +166,7 @@ def format_fits(run: FitRun) -> str:
         lines.append(head)
         for name, v, e in zip(fit.names, fit.values, fit.stderr):
             extra = f"  ({_pm(math.degrees(v), math.degrees(e))} deg)" if name == "phi" else ""
-            unit = fitting.UNITS[name]
+            unit = UNITS[name]
             lines.append(f"  {name:<5} = {_pm(v, e):<24} {unit if unit != '-' else ''}{extra}")
         lines.append(f"  fit: R^2 = {fit.r_squared:.5f}, RMS residual {fit.rms_residual:.4g} Pa, "
                      f"{fit.points} points, {fit.dof} degrees of freedom")
@@ -270,14 +271,16 @@ def _plot_groups(x, y, groups, fit, path, title, xlabel, ylabel, group_label,
 
 def plot_plates(record: dict, fit, path, title: str) -> None:
     """Pressure against sinkage per plate width: the record (dots) and the fit (lines)."""
-    b, z, p = (record[c] for c in fitting.PLATE_COLUMNS)
+    from terrain.fitting import PLATE_COLUMNS
+    b, z, p = (record[c] for c in PLATE_COLUMNS)
     _plot_groups(z, p, b, fit, path, title, "sinkage z [cm]", "pressure p [kPa]",
                  lambda w: f"b = {w * 100:g} cm", 100.0, 1e-3)
 
 
 def plot_shear(record: dict, fit, path, title: str) -> None:
     """Shear stress against displacement per normal pressure: record and fit."""
-    sigma, j, tau = (record[c] for c in fitting.SHEAR_COLUMNS)
+    from terrain.fitting import SHEAR_COLUMNS
+    sigma, j, tau = (record[c] for c in SHEAR_COLUMNS)
     _plot_groups(j, tau, sigma, fit, path, title, "shear displacement j [cm]",
                  "shear stress τ [kPa]", lambda s: f"σ = {s / 1e3:g} kPa", 100.0, 1e-3)
 
@@ -330,6 +333,7 @@ def _write_example(path: Path, columns: dict, known: str, how: str) -> None:
 def write_example_records(folder=DATA) -> tuple[Path, Path]:
     """Write example_plates.csv and example_shear.csv into ``folder`` from the
     known parameters :data:`EXAMPLE` plus seeded Gaussian noise (not measured data)."""
+    from terrain import fitting
     e = EXAMPLE
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)

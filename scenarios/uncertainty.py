@@ -14,7 +14,6 @@ same draw is used at every inflation pressure and, for the tire, on every soil.
 from __future__ import annotations
 
 import numpy as np
-from scipy.stats import qmc
 
 from scenarios.io.calibration_file import TIRE, apply_values, split_name
 from scenarios.io.progress import ProgressBar
@@ -36,6 +35,7 @@ def latin_hypercube(spread: Spread, samples: int, seed: int) -> np.ndarray:
         raise ValueError(f"--samples = {samples!r} is outside the valid range [2, 1000000]")
     if not spread.ranges:
         return np.zeros((samples, 0))
+    from scipy.stats import qmc   # lazy: scipy.stats costs about 0.5 s of start-up
     return qmc.LatinHypercube(d=len(spread.ranges), seed=seed).random(samples)
 
 

@@ -24,7 +24,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.special import gamma as gamma_fn
 
 from terrain.jit import kernel
 from terrain.sinkage import rut_pressure_kernel
@@ -47,6 +46,12 @@ _FACTORIAL = np.array([float(math.factorial(j)) for j in range(_SERIES_TERMS + 2
 _EPS = np.finfo(float).eps
 _FPMIN = np.finfo(float).tiny / _EPS
 _MAX_TERMS = 1000
+
+
+def _gamma(a) -> np.ndarray:
+    """Gamma(a) of each entry (math.gamma; SciPy's import would cost the start-up)."""
+    a = np.asarray(a, dtype=float)
+    return np.array([math.gamma(x) for x in a.ravel()]).reshape(a.shape)
 
 
 @kernel
@@ -220,7 +225,7 @@ def janosi_circumferential_force(slip, width, contact_length, bottom_pressure, n
     """
     a = 0.5 * np.asarray(n, dtype=float) + 1.0
     U, dU = _over_arrays(_janosi_all, slip, width, contact_length, bottom_pressure, c,
-                         np.tan(phi), K, a, gamma_fn(a))
+                         np.tan(phi), K, a, _gamma(a))
     return (U, dU) if derivative else U
 
 

@@ -32,7 +32,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.special import gamma as gamma_fn
 
 from terrain import contact_kernel, extended_terms
 from terrain.closures import DEFAULT_CLOSURE, TIME_DOMAIN_CLOSURES, check_closure
@@ -213,7 +212,7 @@ class SoftSoilContact:
         w.soil = soil
         w.k, w.n, w.c, w.tan_phi, w.K = k, soil.n, soil.c, math.tan(soil.phi), soil.K
         w.a = 0.5 * soil.n + 1.0
-        w.gamma_a = float(gamma_fn(w.a))
+        w.gamma_a = math.gamma(w.a)
         w.A_fresh = 2.0 / (soil.n + 2.0) * w.B * k
         w.k0, w.Au = soil.reload_base, soil.reload_slope
         w.multipass, w.phi = soil.multipass, soil.phi
