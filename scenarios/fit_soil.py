@@ -97,7 +97,7 @@ class FitRun:
 
 def fit_records(plates=None, shear=None) -> FitRun:
     """Read the plate and/or shear record (paths) and fit them (terrain.fitting)."""
-    from terrain import fitting   # lazy here and below: scipy.optimize, not needed at start-up
+    from terrain import fitting   # lazy here and below: scipy.optimize slows start-up
     run = {"plates": None if plates is None else str(plates),
            "shear": None if shear is None else str(shear)}
     if plates is not None:

@@ -33,7 +33,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.special import gamma as gamma_fn
 
 from terrain import contact_kernel, extended_terms
 from terrain.closures import DEFAULT_CLOSURE, TIME_DOMAIN_CLOSURES, check_closure
@@ -42,6 +41,7 @@ from terrain.jit import pure_python
 from terrain.models import get_model
 from terrain.sinkage import unloaded_depth
 from terrain.soil import Soil
+from terrain.steady_state import solve_wheel
 from terrain.validation import check_range
 
 
@@ -142,7 +142,6 @@ class SoftSoil:
     def static_penetration(self, wheel: WheelSetup, load: float) -> float:
         """Penetration delta = z0 + f0 [m] of the undeformed tire below fresh soil
         under a wheel at rest carrying ``load`` [N] (the steady state, docs/model.md, steps 3-5)."""
-        from terrain.steady_state import solve_wheel
         r = solve_wheel(self.soil, wheel.tire, load, wheel.inflation, 0.0, model=self.options,
                         closure=self.closure)
         return float(r.sinkage + r.deflection)
@@ -214,7 +213,7 @@ class SoftSoilContact:
         w.soil = soil
         w.k, w.n, w.c, w.tan_phi, w.K = k, soil.n, soil.c, math.tan(soil.phi), soil.K
         w.a = 0.5 * soil.n + 1.0
-        w.gamma_a = float(gamma_fn(w.a))
+        w.gamma_a = math.gamma(w.a)
         w.A_fresh = 2.0 / (soil.n + 2.0) * w.B * k
         w.k0, w.Au = soil.reload_base, soil.reload_slope
         w.multipass, w.phi = soil.multipass, soil.phi
@@ -254,7 +253,6 @@ class SoftSoilContact:
         for the following wheels), so a truck starting from rest stands in its own ruts
         as after a drive-in (docs/model.md, multi-pass).  Only cells not yet written
         are set."""
-        from terrain.steady_state import solve_wheel
         slips = [0.0] * len(self.wheels) if slips is None else list(slips)
         for i in sorted(range(len(self.wheels)), key=self.pass_number):
             # front wheels first: each following wheel reads the rut of the one ahead
@@ -270,7 +268,6 @@ class SoftSoilContact:
     def static_penetration(self, wheel: int, load: float) -> float:
         """Penetration [m] below z = 0 of wheel ``wheel`` at rest at its initial x under
         ``load`` [N]: the rut it stands in, plus its sinkage and deflection there."""
-        from terrain.steady_state import solve_wheel
         setup = self.setups[wheel]
         h1 = self.prior_rut_depth(wheel, setup.longitudinal_position)
         r = solve_wheel(self.start_soil(wheel), setup.tire, load, setup.inflation, 0.0,

@@ -14,6 +14,7 @@ import pytest
 import terrain
 from scenarios import cli
 from scenarios import monte_carlo as mc
+from scenarios.io.soil_samples import read_samples_file
 from scipy.optimize import brentq
 
 from scenarios.pressure_study import steady_row
@@ -140,7 +141,7 @@ def test_zero_spread_tow_test_equals_one_deterministic_run(tmp_path):
 def test_samples_file_is_bootstrapped_row_by_row(tmp_path):
     assert EXAMPLE.read_text().startswith("# made by softsoil")
     assert EXAMPLE.read_text().splitlines()[0].endswith("; not measured data")
-    table, ignored = mc.read_samples_file(EXAMPLE)
+    table, ignored = read_samples_file(EXAMPLE)
     assert ignored == [] and len(table["k"]) > 20
     out = tmp_path / "boot"
     assert run(out, "--samples-file", str(EXAMPLE), "--samples", "50", "--pressures", "1.5") == 0
@@ -225,16 +226,13 @@ def test_bad_samples_file_row_names_row_and_column(tmp_path, capsys):
     assert "data row 2" in err and "'n'" in err and "(0, 2]" in err
 
 
-def test_all_cores_and_dask_give_the_same_numbers(tmp_path):
-    import distributed  # in the test extra: a missing Dask is a failure, not a skip
+def test_all_cores_and_dask_give_the_same_numbers(tmp_path, dask_cluster):
     common = ["--samples", "300", "--seed", "5", "--spread", *SPREAD]   # 2 chunks
     assert run(tmp_path / "serial", *common) == 0
     assert run(tmp_path / "pool", *common, "--workers", "2") == 0
     ref = (tmp_path / "serial" / "samples.csv").read_bytes()
     assert (tmp_path / "pool" / "samples.csv").read_bytes() == ref
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None) as cluster:
-        assert run(tmp_path / "dask", *common, "--dask", cluster.scheduler_address) == 0
+    assert run(tmp_path / "dask", *common, "--dask", dask_cluster) == 0
     assert (tmp_path / "dask" / "samples.csv").read_bytes() == ref
 
 
@@ -254,7 +252,7 @@ def test_excel_samples_file_with_bom_and_semicolons_keeps_every_column(tmp_path)
     ignored and the result had no spread in k."""
     f = tmp_path / "excel.csv"
     f.write_bytes(b"\xef\xbb\xbf" + "k;n\n1.2e6;0.56\n1.4e6;0.56\n".encode())
-    table, ignored = mc.read_samples_file(f)
+    table, ignored = read_samples_file(f)
     assert ignored == [] and list(table["k"]) == [1.2e6, 1.4e6]
 
 
@@ -265,7 +263,7 @@ def test_a_header_that_reads_as_a_missing_parameter_is_refused(tmp_path, header,
     f.write_text(f"{header}\n0.02,0.5\n0.03,0.6\n")
     with pytest.raises(ValueError, match=rf"column {re.escape(repr(column))} is not recognised "
                                          rf"and parameter '{meant}' is missing"):
-        mc.read_samples_file(f)
+        read_samples_file(f)
 
 
 def test_few_samples_warn_that_the_band_rests_on_the_extremes(tmp_path, capsys):
