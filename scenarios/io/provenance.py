@@ -59,7 +59,7 @@ def settings_record(settings) -> dict:
     what summary.json records under ``"settings"``."""
     truck = settings.truck
     return {
-        "model": settings.model,
+        "model": _fields(settings.model),      # a model name, or its ModelOptions' fields
         "closure": settings.closure,
         "time_step_s": settings.integration.step,
         "integration": _fields(settings.integration),

@@ -43,6 +43,18 @@ def test_summary_and_manifest_record_every_setting_and_input(tmp_path, capsys):
     assert manifest["inputs"]["--soil-file"]["sha256"] == digest
 
 
+def test_a_model_with_options_is_recorded_by_its_switches(tmp_path):
+    """--multipass and --bulldozing make the model a terrain.models.ModelOptions; the
+    summary records its switches (it ended in a traceback: not JSON serialisable)."""
+    out = tmp_path / "run"
+    args = ["tow-test", "--model", "extended", "--bulldozing", "bekker", "--multipass",
+            "--out", str(out), *SHORT]
+    assert cli.main(args) in (0, 4)
+    model = json.loads((out / "summary.json").read_text())["settings"]["model"]
+    assert model["multipass"] is True and model["bulldozing_form"] == "bekker"
+    assert model["bulldozing"] is True and model["slip_sinkage"] is True
+
+
 def test_plot_titles_name_a_model_and_closure_that_are_not_the_defaults():
     loam = terrain.SOILS["loam"]
     assert variant_label(TowTestSettings(soil=loam, inflation=2.5e5)) == ""
