@@ -36,6 +36,7 @@ from terrain.models import get_model, model_label
 from terrain.soft_soil import check_time_domain_closure
 from terrain.units import BAR
 from terrain.varying_soil import VaryingSoil
+from vehicle.binding import SimulationDiverged
 from vehicle.driveline import Driveline
 from vehicle.model import (WHEEL_NAMES, Integration, TruckModel, axle_inflations,
                            static_wheel_heights, step_criterion, wheel_setups)
@@ -528,7 +529,10 @@ def build_model(settings: TowTestSettings, replay=None, travel: float | None = N
 def run_tow_test(settings: TowTestSettings, progress: bool | None = None) -> TowTestRun:
     """Run the tow test to the standstill (+ hold) or ``max_time``; raises
     SimulationDiverged (time and wheel named) on failure, KeyboardInterrupt on
-    SIGINT."""
+    SIGINT.  A wheel that sinks to its axle (soil that cannot carry it, e.g. a weak
+    spot of a random field) on a step that resolves the wheel hop
+    (vehicle.model.step_criterion) ends the run as a truck that dug in: an invalid
+    test with the log up to then, as the dig-in on uniform soil (scenarios.manoeuvre)."""
     steady = steady_reference(settings)
     model, contact = build_model(settings)
     bar = ProgressBar(settings.max_time,
@@ -538,6 +542,16 @@ def run_tow_test(settings: TowTestSettings, progress: bool | None = None) -> Tow
     t0 = time.perf_counter()
     try:
         sim = model.run(settings.max_time)
+    except SimulationDiverged as err:
+        # a wheel at its axle is the soil's doing only where the step resolves the
+        # wheel hop; on a coarser step it may be the integration's (--step hint)
+        coarse = step_criterion(settings.truck, settings.inflation,
+                                settings.integration.step)["too_coarse"]
+        if not err.sunk or err.log.count == 0 or coarse:
+            raise
+        sim = err.log
+        sim.events["dug_in"] = (f"the truck dug in {err.sunk} (the soil there cannot "
+                                f"carry it)")
     finally:
         bar.close()
     wall = time.perf_counter() - t0

@@ -55,11 +55,14 @@ def check_time_domain_closure(closure: str) -> str:
 
 
 class ContactError(RuntimeError):
-    """A wheel left the model's valid range (sank to its axle, left the track)."""
+    """A wheel left the model's valid range (sank to its axle, left the track);
+    ``sunk``: it sank to its axle (the soil under it cannot carry it, or slip-sinkage
+    dug it in), the end of a drive, not a failure of the integration."""
 
-    def __init__(self, wheel: str, message: str):
+    def __init__(self, wheel: str, message: str, sunk: bool = False):
         super().__init__(f"wheel {wheel}: {message}")
         self.wheel = wheel
+        self.sunk = sunk
 
 
 @dataclass
@@ -297,12 +300,12 @@ class SoftSoilContact:
 
     def _at_axle(self, wheel: int, delta: float) -> ContactError:
         return ContactError(self.names[wheel], f"penetration {delta:.4g} m reached the wheel "
-                            f"radius {self.wheels[wheel].R0:g} m (sank to the axle)")
+                            f"radius {self.wheels[wheel].R0:g} m (sank to the axle)", sunk=True)
 
     def _dug_in(self, wheel: int, depth: float, reach: float) -> ContactError:
         return ContactError(self.names[wheel], f"slip-sinkage dug the rut to {depth:.3f} m, "
                             f"the wheel's reach is {reach:.3f} m: it dug itself in to its "
-                            f"axle")
+                            f"axle", sunk=True)
 
     def _kernel_error(self, code: int) -> ContactError:
         """The ContactError of a kernel's error ``code`` (terrain.contact_kernel)."""

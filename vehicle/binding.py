@@ -82,7 +82,15 @@ import numpy as np
 
 class SimulationDiverged(RuntimeError):
     """The time integration left the model's valid range; the message names the
-    time and the wheel (or body)."""
+    time and the wheel (or body).  ``sunk`` (set by TruckModel.run; "" otherwise):
+    the time and text when a wheel sank to its axle, where the soil cannot carry it:
+    the truck is stuck, a physical end of the drive rather than a numerical failure."""
+
+    sunk = ""
+
+
+class _Sunk(str):
+    """A divergence text that says a wheel sank to its axle (see SimulationDiverged)."""
 
 
 class SimulationLog:
@@ -448,6 +456,8 @@ class TerrainBinding:
     pre_step : callable (mbs, t) -> bool, for ``mbs.SetPreStepUserFunction``
     log : SimulationLog
     message : str, the divergence message ("" while all is well)
+    sunk : str, ``"at t = ... s: wheel ... sank ..."`` when the divergence is a wheel
+        sunk to its axle (SimulationDiverged.sunk), else ""
     newton_steps : [int], how many steps took the second Newton iteration
     progress : [callable or None], progress callback (model time [s])
     """
@@ -462,6 +472,7 @@ class TerrainBinding:
         self.log = SimulationLog.allocate(int(n_steps) // int(log_every) + 2,
                                           len(items.wheel_names), channels)
         self.message = ""
+        self.sunk = ""
         self.newton_steps = [0]
         #: [callable(t [s]) or None], called every 50 steps with the model time
         self.progress = [None]
@@ -531,8 +542,10 @@ class TerrainBinding:
         last_state = self.last_state
         interrupted = self.interrupted
 
-        def diverged(t, text):
+        def diverged(t, text, sunk=False):
             binding.message = log.message = f"diverged at t = {t:.3f} s: {text}"
+            if sunk or isinstance(text, _Sunk):
+                binding.sunk = f"at t = {t:.2f} s: {text}"
             return False
 
         def engine(w_in, A_, B_, th):
@@ -587,7 +600,7 @@ class TerrainBinding:
             try:
                 st = evaluate(x, z, vz, vx, w)
             except Exception as err:            # e.g. terrain.soft_soil.ContactError
-                return diverged(t, str(err))
+                return diverged(t, str(err), getattr(err, "sunk", False))
             bad = check_forces(st)
             if bad is not None:
                 return diverged(t, bad)
@@ -612,7 +625,7 @@ class TerrainBinding:
                 try:
                     Ub2 = newton(x, z, vz, vx, w, st, kU, kV, dww, dv)
                 except Exception as err:
-                    return diverged(t, str(err))
+                    return diverged(t, str(err), getattr(err, "sunk", False))
                 if Ub2 is not None:
                     Ub = Ub2
                     dww, dv, tw, M = solve(Ub, r, kU, kV, fx_other, w_in, dw_ref, th)
@@ -623,7 +636,7 @@ class TerrainBinding:
             try:
                 commit(x, st)
             except Exception as err:
-                return diverged(t, str(err))
+                return diverged(t, str(err), getattr(err, "sunk", False))
             if k % 10 == 0:
                 bad = watch(k, t)
                 if bad is not None:
@@ -665,8 +678,8 @@ def _state_check(names, r0, pen_limit):
                     return f"wheel {names[i]}: state is not finite"
         for i, limit in sink_limits:
             if z[i] < limit:
-                return (f"wheel {names[i]} sank {r0[i] - z[i]:.3f} m below z = 0 "
-                        f"(limit {pen_limit[i]:.3f} m) at x = {x[i]:.2f} m")
+                return _Sunk(f"wheel {names[i]} sank {r0[i] - z[i]:.3f} m below z = 0 "
+                             f"(limit {pen_limit[i]:.3f} m) at x = {x[i]:.2f} m")
         return None
 
     return check

@@ -603,6 +603,7 @@ class TruckModel:
             log.message = self.binding.message
             err = SimulationDiverged(self.binding.message)
             err.log = log           # what was recorded up to the divergence
+            err.sunk = self.binding.sunk
             raise err
         return log
 
