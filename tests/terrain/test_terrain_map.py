@@ -407,27 +407,36 @@ def test_the_random_field_is_sized_to_the_run_and_checked_before_allocating(tmp_
     assert contact.terrain.x_max == pytest.approx(1.2 * v_max * 5.0 + 10.0)
 
 
+
+def _run_on_field(tmp_path, capsys, random_table: str, max_time: str):
+    """``tow-test --terrain`` on a file holding the ``[random]`` table given:
+    (exit status, stderr lines, summary.json or None, output folder)."""
+    f = tmp_path / "field.toml"
+    f.write_text(random_table)
+    out = tmp_path / "out"
+    code = cli.main(["tow-test", "--terrain", str(f), "--max-time", max_time, "--out",
+                     str(out), "--no-progress"])
+    err = capsys.readouterr().err.strip().splitlines()
+    summary = out / "summary.json"
+    return code, err, json.loads(summary.read_text()) if summary.is_file() else None, out
+
+
 def test_a_truck_digging_in_on_a_random_field_is_an_invalid_test(tmp_path, capsys):
     """Issue 15, item 5: a truck digging in on a valid random field (Wong's clayey soil
     as its mean, on which the test truck spins in place from the start) ends as on
     uniform soil: an invalid test, exit 4, outputs written with "valid": false, and
     the uniform soil's one line (not "simulation stopped", exit 3, nothing written)."""
     from scenarios.manoeuvre import Standstill
-    f = tmp_path / "clay_field.toml"
-    f.write_text('[random]\nsoil = "clayey_soil"\n'
-                 'spread = { k = 0.2, n = 0.03, c = 0.2, phi = 0.05, K = 0.1 }\n'
-                 'correlation_length = 3.0\ncell_size = 0.1\ncross_correlation = 0.5\n')
-    out = tmp_path / "out"
-    code = cli.main(["tow-test", "--terrain", str(f), "--max-time", "20", "--out", str(out),
-                     "--no-progress"])
-    err = capsys.readouterr().err.strip().splitlines()
-    assert code == 4 and len(err) == 1
+    code, err, s, out = _run_on_field(
+        tmp_path, capsys, '[random]\nsoil = "clayey_soil"\n'
+        'spread = { k = 0.2, n = 0.03, c = 0.2, phi = 0.05, K = 0.1 }\n'
+        'correlation_length = 3.0\ncell_size = 0.1\ncross_correlation = 0.5\n', "20")
+    assert code == 4 and len(err) == 1, err
     # the uniform soil's line, word for word but for the numbers (scenarios.manoeuvre)
     assert re.fullmatch(r"softsoil tow-test: invalid test: the truck dug in place before "
                         r"the brake start: its driven wheels spun \(slip > 0\.9\) from "
                         r"t = [0-9.]+ s for 5 s while it travelled [-+][0-9.]+ cm "
                         r'\(summary\.json: "valid": false\)', err[0]), err[0]
-    s = json.loads((out / "summary.json").read_text())
     assert s["valid"] is False and s["invalid_reason"] in err[0]
     assert s["terrain"]["random_field"]
     assert s["model_time_s"] < Standstill.dig_in_time + 3.0 < s["max_time_s"]
@@ -440,21 +449,16 @@ def test_a_wheel_sinking_to_its_axle_on_a_random_field_is_an_invalid_test(tmp_pa
     spot that cannot carry it and sinks to its axle at x = 2.6 m.  That is the truck
     digging in, an invalid test (exit 4, outputs written, the invalid-test line), not
     "simulation stopped ... diverged" (exit 3, nothing written) as before."""
-    f = tmp_path / "variable.toml"
-    f.write_text('[random]\nsoil = "loam"\n'
-                 'spread = { k = 1.0, n = 0.03, c = 0.3, phi = 0.05, K = 0.1 }\n'
-                 'correlation_length = 1.0\ncell_size = 0.1\nseed = 2\n'
-                 'cross_correlation = 0.5\n')
-    out = tmp_path / "out"
-    code = cli.main(["tow-test", "--terrain", str(f), "--max-time", "6", "--out", str(out),
-                     "--no-progress"])
-    err = capsys.readouterr().err.strip().splitlines()
+    code, err, s, out = _run_on_field(
+        tmp_path, capsys, '[random]\nsoil = "loam"\n'
+        'spread = { k = 1.0, n = 0.03, c = 0.3, phi = 0.05, K = 0.1 }\n'
+        'correlation_length = 1.0\ncell_size = 0.1\nseed = 2\ncross_correlation = 0.5\n',
+        "6")
     assert code == 4 and len(err) == 1, err
     assert re.fullmatch(r"softsoil tow-test: invalid test: the truck dug in at t = [0-9.]+ s: "
                         r"wheel \w+ sank [0-9.]+ m below z = 0 \(limit [0-9.]+ m\) at "
                         r"x = [0-9.]+ m \(the soil there cannot carry it\) "
                         r'\(summary\.json: "valid": false\)', err[0]), err[0]
-    s = json.loads((out / "summary.json").read_text())
     assert s["valid"] is False and s["invalid_reason"] in err[0]
     assert s["stopped"] is False and s["model_time_s"] < s["max_time_s"]
     assert (out / "log.csv").is_file() and (out / "time_history.png").is_file()
