@@ -192,16 +192,27 @@ def _soil_pair(soil):
     return soil, soil
 
 
-def _solve_axles(spec, soils, p, slip, loads, closure, model, standing=None, earlier=None):
+def _solve_axles(spec, soils, p, slip, loads, closure, model, standing=None, earlier=None,
+                 skip=frozenset(), known=None):
     """One wheel result per axle for the left and the right soil.  Each axle runs
     in the rut of the axle ahead (:func:`_reads`); where ``standing`` (bool
     array) it stands in the rut the axle ahead left earlier, ``earlier`` (the
-    (left, right) results of that state)."""
+    (left, right) results of that state).  The axles in ``skip`` (indices) are
+    left out (None); ``known``: (left, right) results of an earlier call at the
+    same loads, kept where they are not None."""
     reads = _reads(spec)
     passes = _pass_numbers(reads)
     left, right = [], []
     same = soils[0] is soils[1]
     for k, a in enumerate(spec.axles):
+        if k in skip:
+            left.append(None)
+            right.append(None)
+            continue
+        if known is not None and known[0][k] is not None:
+            left.append(known[0][k])
+            right.append(known[1][k])
+            continue
         s = slip if a.driven else 0.0
         out = []
         for side, (soil, prev) in enumerate(zip(soils, (left, right))):
@@ -220,6 +231,24 @@ def _solve_axles(spec, soils, p, slip, loads, closure, model, standing=None, ear
         left.append(out[0])
         right.append(out[1])
     return left, right
+
+
+def _idle_axles(spec: TruckSpec, stands) -> frozenset:
+    """Indices of the axles that exert no horizontal force on the truck and carry no
+    rut a working axle runs in: where the truck stands (``stands`` all true), an
+    undriven axle's wheels neither roll (R = 0) nor slip (U = 0 at s = 0, paper
+    eq. 8), so they add nothing to T (module docstring) nor to the pitch moment M
+    (:func:`pitch_moment`); their loads follow from the pull, but feed nothing
+    back.  The rope-pull fixed point then needs only the other axles; the idle
+    ones are solved once at the converged loads (:func:`_steady_state`)."""
+    if not np.all(stands):
+        return frozenset()
+    reads = _reads(spec)
+    needed = {k for k, a in enumerate(spec.axles) if a.driven}
+    for k in reversed(range(len(spec.axles))):
+        if k in needed and reads[k] is not None:
+            needed.add(reads[k])
+    return frozenset(range(len(spec.axles))) - needed
 
 
 def _standing_ruts(spec: TruckSpec, soils, p, closure, model, g):
@@ -277,9 +306,11 @@ def solve_vehicle(spec: TruckSpec, soil, inflation, slip=1.0,
 
 
 def _steady_state(spec, soil, inflation, slip, closure, g, model, slope, earlier=None,
-                  start=None):
+                  start=None, complete=True):
     """:func:`solve_vehicle` from the effective pull ``start`` [N] (None: 0), returning
-    (the VehicleSteadyState, the converged effective pull T + M/h [N])."""
+    (the VehicleSteadyState, the converged effective pull T + M/h [N]); with
+    ``complete`` False (T, T + M/h) only, the idle axles (:func:`_idle_axles`) left
+    unsolved."""
     slip = np.asarray(terrain.validation.check_range("slip", slip, 0.0, 1.0), dtype=float)
     slope = np.asarray(terrain.validation.check_range("slope", slope, 0.0, math.radians(80.0),
                                                       "rad"), dtype=float)
@@ -304,6 +335,8 @@ def _steady_state(spec, soil, inflation, slip, closure, g, model, slope, earlier
     if on_slope:
         weight_along, extra_pull, cos_loss = slope_loads(spec, slope, g)
     h = spec.hitch_height
+    idle = _idle_axles(spec, stands)
+    working = [k for k in range(len(spec.axles)) if k not in idle]
     P = np.zeros(shape) if start is None else start + np.zeros(shape)   # T + M/h [N]
     P_prev = residual_prev = None
     for _ in range(ITERATIONS):
@@ -314,22 +347,26 @@ def _steady_state(spec, soil, inflation, slip, closure, g, model, slope, earlier
             loads = spec.axle_loads_under_pull(P, g)
         _check_loads(loads, pull)
         left, right = _solve_axles(spec, soils, p, slip, loads, closure, model, stands,
-                                   earlier)
+                                   earlier, skip=idle)
         new = 0.0
-        for a, roll, wl, wr, o in zip(spec.axles, rolling, left, right, opened):
-            U, R = axle_forces(a, roll, wl, wr, stands if o else False)
+        for k in working:
+            U, R = axle_forces(spec.axles[k], rolling[k], left[k], right[k],
+                               stands if opened[k] else False)
             new = new + U - R
         if on_slope:
             new = new - weight_along      # gravity's component along the slope
-        new_moment = 0.5 * (pitch_moment(left, rolling, diameters)
-                            + pitch_moment(right, rolling, diameters))
+        new_moment = 0.5 * sum(pitch_moment([side[k] for k in working],
+                                            [rolling[k] for k in working],
+                                            [diameters[k] for k in working])
+                               for side in (left, right))
         pull, moment = new + np.zeros(shape), new_moment + np.zeros(shape)
         residual = pull + moment / h - P
         # converged to the rounding level of the wheel forces (the roots are solved to
         # ~1e-14 relative, so differences below 1e-10 of the force scale are noise)
         scale = 1.0
-        for wl in left:
-            scale = scale + np.abs(wl.circumferential_force) + np.abs(wl.rolling_resistance)
+        for k in working:
+            scale = (scale + np.abs(left[k].circumferential_force)
+                     + np.abs(left[k].rolling_resistance))
         if np.all(np.abs(residual) <= 1e-10 * scale):
             break
         P_next = P + residual             # the plain fixed-point step F(P)
@@ -342,6 +379,12 @@ def _steady_state(spec, soil, inflation, slip, closure, g, model, slope, earlier
         raise ValueError(f"vehicle steady state did not converge in {ITERATIONS} iterations "
                          f"(rope pull {np.max(np.abs(pull)):.4g} N): the axle loads react too "
                          f"strongly to the pull for this truck and soil")
+    if not complete:
+        return pull, pull + moment / h
+    if idle:
+        # the idle axles once, at the loads of the converged solve
+        left, right = _solve_axles(spec, soils, p, slip, loads, closure, model, stands,
+                                   earlier, known=(left, right))
     loads = spec.axle_loads_under_pull(pull + moment / spec.hitch_height, g)
     if on_slope:
         loads = _on_slope(spec, pull + moment / spec.hitch_height, extra_pull, cos_loss, g)
@@ -653,10 +696,10 @@ def gradeability(spec: TruckSpec, soil, inflation, closure: str = terrain.DEFAUL
         if not np.any(todo):
             return out
         pick = _take_cells(todo, shape)
-        v, pull[todo] = _steady_state(spec, pick(soil), pick(inflation), 1.0, closure, g,
-                                      model, np.broadcast_to(theta, shape)[todo],
-                                      pick(earlier), pull[todo])
-        out[todo] = v.traction
+        out[todo], pull[todo] = _steady_state(spec, pick(soil), pick(inflation), 1.0,
+                                              closure, g, model,
+                                              np.broadcast_to(theta, shape)[todo],
+                                              pick(earlier), pull[todo], complete=False)
         return out
 
     # a first guess from T(theta) ~ T(0) - m g sin(theta): just above the root (U
