@@ -324,7 +324,6 @@ def _steady_state(spec, soil, inflation, slip, closure, g, model, slope, earlier
     stands = slip >= 1.0
     standing = np.where(stands, 0.0, 1.0)    # undriven wheels roll unless the truck stands
     rolling = [1.0 if a.driven else standing for a in spec.axles]
-    diameters = [a.tire.diameter for a in spec.axles]
     opened = open_axles(spec) if split else [False] * len(spec.axles)
     # standing (s = 1), the following axles stand in the ruts the axles ahead left
     # while the truck still drove on (rope slack, static axle loads), not in ruts
@@ -348,25 +347,14 @@ def _steady_state(spec, soil, inflation, slip, closure, g, model, slope, earlier
         _check_loads(loads, pull)
         left, right = _solve_axles(spec, soils, p, slip, loads, closure, model, stands,
                                    earlier, skip=idle)
-        new = 0.0
-        for k in working:
-            U, R = axle_forces(spec.axles[k], rolling[k], left[k], right[k],
-                               stands if opened[k] else False)
-            new = new + U - R
+        new, new_moment, scale = _working_forces(spec, left, right, rolling, stands, opened,
+                                                 working)
         if on_slope:
             new = new - weight_along      # gravity's component along the slope
-        new_moment = 0.5 * sum(pitch_moment([side[k] for k in working],
-                                            [rolling[k] for k in working],
-                                            [diameters[k] for k in working])
-                               for side in (left, right))
         pull, moment = new + np.zeros(shape), new_moment + np.zeros(shape)
         residual = pull + moment / h - P
         # converged to the rounding level of the wheel forces (the roots are solved to
         # ~1e-14 relative, so differences below 1e-10 of the force scale are noise)
-        scale = 1.0
-        for k in working:
-            scale = (scale + np.abs(left[k].circumferential_force)
-                     + np.abs(left[k].rolling_resistance))
         if np.all(np.abs(residual) <= 1e-10 * scale):
             break
         P_next = P + residual             # the plain fixed-point step F(P)
@@ -399,6 +387,26 @@ def _steady_state(spec, soil, inflation, slip, closure, g, model, slope, earlier
                               traction=pull, circumferential_force=U + np.zeros(shape),
                               rolling_resistance=R + np.zeros(shape), axles=tuple(left),
                               axle_loads=tuple(loads)), pull + moment / h
+
+
+def _working_forces(spec, left, right, rolling, stands, opened, working):
+    """(sum of U - R [N], pitch moment M [N m], force scale [N]) of the ``working``
+    axles (indices; the others idle, :func:`_idle_axles`) from their left and right
+    wheel results: U and R of :func:`axle_forces` (``rolling`` per axle, ``opened``
+    per axle: an open differential, standing where ``stands``), M the mean of both
+    sides' :func:`pitch_moment`, the scale 1 + sum |U| + |R| of one wheel per axle
+    (the rope-pull fixed point's convergence measure)."""
+    total = 0.0
+    scale = 1.0
+    for k in working:
+        U, R = axle_forces(spec.axles[k], rolling[k], left[k], right[k],
+                           stands if opened[k] else False)
+        total = total + U - R
+        scale = scale + np.abs(left[k].circumferential_force) + np.abs(left[k].rolling_resistance)
+    diameters = [spec.axles[k].tire.diameter for k in working]
+    moment = 0.5 * sum(pitch_moment([side[k] for k in working], [rolling[k] for k in working],
+                                    diameters) for side in (left, right))
+    return total, moment, scale
 
 
 def slope_loads(spec: TruckSpec, slope, g: float = 9.81):
@@ -619,6 +627,10 @@ def driving_on(spec: TruckSpec, soil, inflation, closure=terrain.DEFAULT_CLOSURE
 GRADE_TOLERANCE = 1e-6
 #: Iteration cap of :func:`gradeability` (the Illinois method converges superlinearly).
 GRADE_ITERATIONS = 60
+#: Iterations of the joint Broyden solve of :func:`gradeability` (it converges
+#: superlinearly: 4 to 6 wheel solves per cell) before a cell falls back to the
+#: bracketed solve.
+GRADE_BROYDEN_ITERATIONS = 12
 
 
 def lift_slope(spec: TruckSpec, g: float = 9.81) -> float:
@@ -651,6 +663,100 @@ def _take_cells(mask, shape):
     return pick
 
 
+def _grade_broyden(spec: TruckSpec, soil, inflation, closure, model, g, earlier, T0, cap):
+    """The gradeability's slope theta and the rope-pull fixed point solved together
+    (the cells with T(0) > 0): returns (theta [rad], found (bool)).
+
+    At the root the pull along the slope is T = 0, so with x = (theta, P/(m g)), P
+    the effective pull T + M/h [N] of :func:`_steady_state`, both equations
+
+        r1 = T(P, theta) / (m g) = 0,    r2 = (T + M/h - P) / (m g) = 0
+
+    (T = sum(U - R) - m g sin(theta), the axle loads of :func:`slope_loads` under
+    P) need one wheel solve per evaluation, where nesting the fixed point in P
+    inside a root solve in theta needs about three per slope.  Solved by Broyden's
+    method (C. G. Broyden, Math. Comp. 19, 1965, 577-593: Newton steps with a
+    Jacobian J corrected by each step's secant, J += (dr - J dx) dx^T / dx^T dx)
+    from the flat ground's guess theta = asin(T(0)/(m g)), P = 0 and the Jacobian
+    of the weight alone, dr1/dtheta = dr2/dtheta = -cos(theta), dr2/dx2 = -1
+    (the soil's share, dU/dF_z ~ tan(phi), is learnt by the updates), until
+    |r1|, |r2| <= 1e-2 GRADE_TOLERANCE (theta within ~1e-8 rad of the root).
+    A cell is not found (it falls back to the bracketed solve) where a step leaves
+    [0, cap], lifts an axle or is not finite, where T does not fall with theta at
+    the root (dT/dtheta = J11 - J12 J21 / J22 >= 0: not the steepest slope's
+    crossing) or after GRADE_BROYDEN_ITERATIONS steps.  Only the standing truck
+    (s = 1): the idle axles (:func:`_idle_axles`) are left out.
+    """
+    shape = np.shape(T0)
+    weight = spec.total_mass * g
+    h = spec.hitch_height
+    moves = T0 > 0
+    idle = _idle_axles(spec, True)
+    working = [k for k in range(len(spec.axles)) if k not in idle]
+    rolling = [1.0 if a.driven else 0.0 for a in spec.axles]   # standing: no R undriven
+    opened = (open_axles(spec) if _soil_pair(soil)[0] is not _soil_pair(soil)[1]
+              else [False] * len(spec.axles))
+    tol = 1e-2 * GRADE_TOLERANCE
+
+    def residuals(theta, x2, todo):
+        """(r1, r2, lifted) of the cells ``todo`` at their theta and x2 (arrays of the
+        todo cells); lifted: an axle load <= 0 there (r1, r2 not valid)."""
+        pick = _take_cells(todo, shape)
+        soils = _soil_pair(pick(soil))
+        p = _axle_inflations(spec, pick(inflation))
+        along, extra, cos_loss = slope_loads(spec, theta, g)
+        loads = _on_slope(spec, x2 * weight, extra, cos_loss, g)
+        lifted = np.zeros(np.shape(theta), bool)
+        for load in loads:
+            lifted |= load <= 0
+        static = spec.static_axle_loads(g)
+        loads = tuple(np.where(lifted, s, load) for s, load in zip(static, loads))
+        left, right = _solve_axles(spec, soils, p, 1.0, loads, closure, model, True,
+                                   pick(earlier), skip=idle)
+        total, moment, _ = _working_forces(spec, left, right, rolling, True, opened, working)
+        pull = total - along
+        return pull / weight, (pull + moment / h) / weight - x2, lifted
+
+    theta = np.where(moves, np.minimum(np.arcsin(np.clip(T0 / weight, 0.0, 1.0)), cap), 0.0)
+    x2 = np.zeros(shape)
+    r1, r2 = np.zeros(shape), np.zeros(shape)
+    todo = np.array(moves)                  # an array also for one cell (shape ())
+    found = np.zeros(shape, bool)
+    if np.any(todo):
+        r1[todo], r2[todo], lifted = residuals(theta[todo], x2[todo], todo)
+        todo[todo] = ~lifted
+    J11, J12 = -np.cos(theta), np.zeros(shape)
+    J21, J22 = -np.cos(theta), -np.ones(shape)
+    for step in range(GRADE_BROYDEN_ITERATIONS + 1):
+        near = todo & (np.abs(r1) <= tol) & (np.abs(r2) <= tol)
+        # T falls with theta along the fixed point (the Jacobian learnt by the updates)
+        found |= near & (J11 - J12 * J21 / J22 < 0)
+        todo &= ~near
+        if not np.any(todo) or step == GRADE_BROYDEN_ITERATIONS:
+            break
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            det = J11 * J22 - J12 * J21
+            d1 = -(J22 * r1 - J12 * r2) / det
+            d2 = -(J11 * r2 - J21 * r1) / det
+        t_new, x_new = theta + d1, x2 + d2
+        todo &= np.isfinite(t_new) & np.isfinite(x_new) & (t_new >= 0.0) & (t_new <= cap)
+        if not np.any(todo):
+            break
+        s1, s2 = r1.copy(), r2.copy()
+        s1[todo], s2[todo], lifted = residuals(t_new[todo], x_new[todo], todo)
+        todo[todo] = ~lifted
+        # Broyden's update of J on the cells stepped: J += (dr - J dx) dx^T / dx^T dx
+        dx1, dx2 = t_new - theta, x_new - x2
+        norm = dx1 * dx1 + dx2 * dx2
+        with np.errstate(divide="ignore", invalid="ignore"):
+            q1 = np.where(todo & (norm > 0), (s1 - r1 - J11 * dx1 - J12 * dx2) / norm, 0.0)
+            q2 = np.where(todo & (norm > 0), (s2 - r2 - J21 * dx1 - J22 * dx2) / norm, 0.0)
+        J11, J12, J21, J22 = J11 + q1 * dx1, J12 + q1 * dx2, J21 + q2 * dx1, J22 + q2 * dx2
+        theta, x2 = np.where(todo, t_new, theta), np.where(todo, x_new, x2)
+        r1, r2 = np.where(todo, s1, r1), np.where(todo, s2, r2)
+    return np.where(found, theta, 0.0), found
+
+
 def gradeability(spec: TruckSpec, soil, inflation, closure: str = terrain.DEFAULT_CLOSURE,
                  model="paper", g: float = 9.81, flat=None):
     """The steepest uphill slope [rad] on which the truck at full slip still pulls
@@ -661,7 +767,10 @@ def gradeability(spec: TruckSpec, soil, inflation, closure: str = terrain.DEFAUL
     along the slope grows while the axles' total normal load falls as cos(theta)
     (a driven axle that gains load by the transfer can raise U a little: see the
     widening of the bracket below).  Where T(0) <= 0 the truck does not even move on the
-    flat: gradeability 0.  The root is bracketed in [0, theta_hi], theta_hi =
+    flat: gradeability 0.  The root and the rope pull's fixed point are solved together
+    by Broyden's method (:func:`_grade_broyden`: about 5 wheel solves per cell, theta
+    within ~1e-8 rad of the root); the cells it does not find are solved as follows,
+    the fixed point nested in each slope.  The root is bracketed in [0, theta_hi], theta_hi =
     asin(U(0)/(m g)) (there T <= U(0) - m g sin(theta) = 0 if U <= U(0)), capped just below
     :func:`lift_slope`, narrowed first by the guess asin(T(0)/(m g)) (and widened
     in 10 deg steps where an axle gains load and T(theta_hi) > 0 still; where T > 0
@@ -675,14 +784,16 @@ def gradeability(spec: TruckSpec, soil, inflation, closure: str = terrain.DEFAUL
     T0 = flat["traction_N"]
     weight = spec.total_mass * g
     cap = 0.95 * lift_slope(spec, g)
-    moves = T0 > 0
-    lo = np.zeros_like(T0)
-    hi = np.where(moves, np.minimum(np.arcsin(np.clip(flat["circumferential_force_N"] / weight,
-                                                      0.0, 1.0)), cap), 0.0)
-
     # the standing truck's ruts do not depend on the slope: solved once for all slopes
     earlier = _standing_ruts(spec, _soil_pair(soil), _axle_inflations(spec, inflation),
                              closure, model, g)
+    # most cells: the slope and the rope pull's fixed point together; the rest (not
+    # found there) bracketed
+    joint, found = _grade_broyden(spec, soil, inflation, closure, model, g, earlier, T0, cap)
+    moves = (T0 > 0) & ~found
+    lo = np.zeros_like(T0)
+    hi = np.where(moves, np.minimum(np.arcsin(np.clip(flat["circumferential_force_N"] / weight,
+                                                      0.0, 1.0)), cap), 0.0)
 
     # each solve starts from the effective pull of the previous slope (the slopes
     # converge onto the root, so the pull's fixed point moves less and less)
@@ -749,4 +860,4 @@ def gradeability(spec: TruckSpec, soil, inflation, closure: str = terrain.DEFAUL
     else:
         raise ValueError(f"gradeability did not converge in {GRADE_ITERATIONS} iterations")
     root = np.where(done, x, 0.5 * (lo + hi))
-    return np.where(moves, root, 0.0)
+    return np.where(found, joint, np.where(moves, root, 0.0))
