@@ -12,36 +12,43 @@ largest worker, and the time a 1e9-cell map would take per core at that rate.
 The issue's goal: 1000 x 1000 at 3 pressures in under 300 s on 2 cores, peak
 memory under 2 GB.
 
-Where the time goes (cProfile of one 100 x 100 block at 3 pressures, numba
-kernels cached): all of it in terrain.solve_wheel, most in its compiled kernels
-(the soft-soil closure's root solve about a third, the rut sinkage and the rut
-shear about a fifth and a seventh).  Per block and 3 pressures the map makes 20
-vehicle solves (per pressure one on flat ground and about 5.7 slopes of the
-gradeability root).  With the plain fixed point on the rope pull each vehicle
-solve took about 9 load iterations (2 wheel solves each, the left and right
-wheel shared on one soil) plus one solve of the standing truck's ruts: 406 wheel
-solves per block.  The secant on the effective pull T + M/h, the standing ruts
-solved once per gradeability and each slope started from the previous slope's
-pull bring that to 168 (about 3.9 iterations per vehicle solve), with results
-unchanged within 3e-12 relative (traction) and 1e-12 rad (gradeability).
+Where the time goes (cProfile of a 128 x 128 block at 3 pressures in one process,
+numba kernels loaded): all of it in terrain.solve_wheel's compiled kernels.  Before
+the two changes below (main at b5ed7bd) 10.3 s: the soft-soil closure's root solve 3.7 s, the rut sinkage 2.2 s
+and the rut shear 1.3 s; per pressure the flat ground's fixed point took 4 vehicle
+iterations and the gradeability about 12 (as whole-block equivalents: about 4
+slopes, each a nested fixed point of about 3), each iteration solving both axles.
+Two changes, both in vehicle/steady_state.py:
 
-Measured on a shared 2-core machine, --size 200 --workers 2 --block 100, runs of
-the old and the new code interleaved: 340 / 195 s, 89 / 51 s, 83 / 36 s (1.7 to
-2.3 times faster).  --size 512 --block 256: 180 s, 4361 cell-pressures/s, peak
-226 MB per worker; at that rate 1000 x 1000 x 3 pressures takes about 690 s,
-still above the 300 s goal.
+* The paper's test truck stands at full slip with its rear axle undriven: that
+  axle neither rolls (R = 0) nor slips (U = 0), so it adds nothing to the pull
+  nor to the pitch moment.  The rope-pull fixed point leaves such idle axles out
+  and solves them once at the converged loads (the gradeability never needs
+  them).  The rear axle was the expensive one (it runs in the front axle's rut:
+  the rut sinkage and rut shear kernels): 10.3 -> 2.7 s, results bit-identical.
+* The gradeability solves its slope and the rope pull's fixed point together by
+  Broyden's method (about 5 wheel solves per cell instead of about 12); the cells
+  it does not find fall back to the bracketed solve.  The slope lands within
+  ~1e-8 rad of the root (the bracketed solve of before stopped up to 1.003e-6
+  rad from it); the traction on flat ground is bit-identical.
 
-Then the gradeability solves on each slope only the cells whose root is not yet
-found (their soil, inflation, standing ruts and warm-start pull picked by the
-mask), and its slope tolerance is 1e-6 rad (5.7e-5 deg, far below the ~0.1 deg
-to which a terrain model's slope is known; it was 1e-9 rad); the traction's
-tolerance is unchanged and the gradeability moves by at most 1.0e-6 rad.
---size 256 --workers 2 --block 256 (one block, so one worker), the old and the
-new code interleaved on the shared machine: 86 / 36 s (the old run beside a
-test run), 60 / 37 s, 61 / 39 s: 1.6 times faster, about 5300 cell-pressures/s.  --size 512 --block 256 (two
-workers; other users' load about 3 on 2 cores): 138 s, 5704 cell-pressures/s,
-peak 229 MB per worker; at that rate 1000 x 1000 x 3 pressures takes about
-530 s, still above the 300 s goal.
+After both: 1.5 s for the same block, 0.62 s of it the closure's root solve of
+the front wheel and 0.19 s its Janosi shear; per pressure 4 front-axle
+iterations on flat ground, 1 rear-axle solve, about 5 front-axle solves for the
+gradeability.  Beside the blocks each run pays a few seconds for starting the
+workers and loading numba's cached kernels, and about 8 s for map.png.
+
+Measured on the shared 2-core machine (other users' load 4 to 8), the old code
+(b5ed7bd) and the new interleaved, whole process:
+--size 256 --workers 2 --block 256 (one block): 52.8-60.1 s old, 18.6-22.5 s
+new (CPU 40.8 / 14.8 s, 3 runs each); --size 512 --workers 2 --block 256: 125-188
+s old, 21-42 s new (CPU 134 / 33 s, 2 runs each; the script's own timing 122 /
+185 s old, 38.7 / 18.6 s new), peak 228 MB (old) and 200 MB (new) per worker.
+--size 1000 --workers 2 (16 blocks of 256), run once, load average 6.5 to 8:
+137.3 s, 21843 cell-pressures/s, peak 321 MB (the main process) and 201 MB (the
+largest worker); the whole process 143.8 s wall, 90.8 s CPU.  The goal (under
+300 s, under 2 GB) is met.  At that rate a 1e9-cell map at 3 pressures costs
+about 76 core-hours (on the loaded machine).
 """
 from __future__ import annotations
 
