@@ -212,6 +212,10 @@ def evaluate_all(inp, out, params, layers, guess, g, info):
         reads = int(p[READS])
         h1 = 0.0 if reads < 0 else rut_under_contour(layers[reads], cell, inp[IN_HEIGHT, i],
                                                       p[R0], p[D], g)
+        # the earlier rut at the centre's own cell: the pass leaves it deepened by the
+        # wheel's increment over the rut it reads, never filled in where it is deeper
+        # than the mean under the contour (a soil does not rise under a wheel)
+        h1_here = 0.0 if reads < 0 else layers[reads, cell]
         ku = ze = 0.0
         if h1 > 0.0:       # the earlier rut, rebounded by z_e (terrain.sinkage)
             ku = reload_modulus_kernel(p[K_MOD], p[N_EXP], p[K0], p[AU], h1)
@@ -233,7 +237,7 @@ def evaluate_all(inp, out, params, layers, guess, g, info):
             out[6, i] = 0.0
             out[7, i] = 0.0
             out[8, i] = 0.0
-            out[9, i] = h1
+            out[9, i] = h1_here
             out[10, i] = 0.0
             continue
         L = math.sqrt(delta * (p[D] - delta))
@@ -302,7 +306,7 @@ def evaluate_all(inp, out, params, layers, guess, g, info):
         out[6, i] = dU * ds_domega
         out[7, i] = dz
         out[8, i] = f0
-        out[9, i] = new_depth
+        out[9, i] = new_depth + (h1_here - h1)
         out[10, i] = L
     return OK
 
