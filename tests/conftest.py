@@ -5,6 +5,19 @@ import terrain
 import vehicle
 
 
+def pytest_collection_modifyitems(items):
+    """Under pytest-xdist (``-n``), the tests of a module that share a module-scoped
+    fixture run on one worker, so that the fixture (often a whole study or a family
+    of tow tests) is computed once, not once per worker."""
+    for item in items:
+        info = getattr(item, "_fixtureinfo", None)
+        if info is None:
+            continue
+        if any(d.scope == "module" for name in item.fixturenames
+               for d in info.name2fixturedefs.get(name, ())):
+            item.add_marker(pytest.mark.xdist_group(item.module.__name__))
+
+
 @pytest.fixture(params=["loam", "sand"])
 def paper_soil(request):
     """Each of the paper's two test soils."""
