@@ -64,8 +64,9 @@ def add_parser(sub) -> None:
     p.add_argument("--wheels", choices=WHEEL_FORMULATIONS, default=Integration.wheels,
                    help="bodies: six-DOF rigid wheel bodies on revolute joints (default); "
                         "spin: each wheel a point of its axle with one spin coordinate per "
-                        "spin group, about 2x faster, drops only the spin's gyroscopic moment "
-                        "about the yaw axis, which the straight-line guide carries "
+                        "spin group, faster (README, Speed), drops only the spin's "
+                        "gyroscopic moment about the yaw axis, which the straight-line guide "
+                        "carries "
                         "(docs/model.md sec. 7.0)")
     p.add_argument("--replay", help="CSV record with time, speed, omega_front (SI) to impose")
     p.add_argument("--fresh-start", action="store_true",
