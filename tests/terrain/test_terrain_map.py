@@ -421,6 +421,15 @@ def _run_on_field(tmp_path, capsys, random_table: str, max_time: str):
     return code, err, json.loads(summary.read_text()) if summary.is_file() else None, out
 
 
+def _assert_invalid_test(code, err, summary, reason_pattern: str) -> None:
+    """Exit 4, one stderr line: the invalid-test line around a reason matching
+    ``reason_pattern`` (a regular expression), the reason also in summary.json."""
+    assert code == 4 and len(err) == 1, err
+    assert re.fullmatch(r"softsoil tow-test: invalid test: " + reason_pattern +
+                        r' \(summary\.json: "valid": false\)', err[0]), err[0]
+    assert summary["valid"] is False and summary["invalid_reason"] in err[0]
+
+
 def test_a_truck_digging_in_on_a_random_field_is_an_invalid_test(tmp_path, capsys):
     """Issue 15, item 5: a truck digging in on a valid random field (Wong's clayey soil
     as its mean, on which the test truck spins in place from the start) ends as on
@@ -431,13 +440,10 @@ def test_a_truck_digging_in_on_a_random_field_is_an_invalid_test(tmp_path, capsy
         tmp_path, capsys, '[random]\nsoil = "clayey_soil"\n'
         'spread = { k = 0.2, n = 0.03, c = 0.2, phi = 0.05, K = 0.1 }\n'
         'correlation_length = 3.0\ncell_size = 0.1\ncross_correlation = 0.5\n', "20")
-    assert code == 4 and len(err) == 1, err
     # the uniform soil's line, word for word but for the numbers (scenarios.manoeuvre)
-    assert re.fullmatch(r"softsoil tow-test: invalid test: the truck dug in place before "
-                        r"the brake start: its driven wheels spun \(slip > 0\.9\) from "
-                        r"t = [0-9.]+ s for 5 s while it travelled [-+][0-9.]+ cm "
-                        r'\(summary\.json: "valid": false\)', err[0]), err[0]
-    assert s["valid"] is False and s["invalid_reason"] in err[0]
+    _assert_invalid_test(code, err, s, r"the truck dug in place before the brake start: its "
+                         r"driven wheels spun \(slip > 0\.9\) from t = [0-9.]+ s for 5 s "
+                         r"while it travelled [-+][0-9.]+ cm")
     assert s["terrain"]["random_field"]
     assert s["model_time_s"] < Standstill.dig_in_time + 3.0 < s["max_time_s"]
     assert (out / "log.csv").is_file()
@@ -454,11 +460,8 @@ def test_a_wheel_sinking_to_its_axle_on_a_random_field_is_an_invalid_test(tmp_pa
         'spread = { k = 1.0, n = 0.03, c = 0.3, phi = 0.05, K = 0.1 }\n'
         'correlation_length = 1.0\ncell_size = 0.1\nseed = 2\ncross_correlation = 0.5\n',
         "6")
-    assert code == 4 and len(err) == 1, err
-    assert re.fullmatch(r"softsoil tow-test: invalid test: the truck dug in at t = [0-9.]+ s: "
-                        r"wheel \w+ sank [0-9.]+ m below z = 0 \(limit [0-9.]+ m\) at "
-                        r"x = [0-9.]+ m \(the soil there cannot carry it\) "
-                        r'\(summary\.json: "valid": false\)', err[0]), err[0]
-    assert s["valid"] is False and s["invalid_reason"] in err[0]
+    _assert_invalid_test(code, err, s, r"the truck dug in at t = [0-9.]+ s: wheel \w+ sank "
+                         r"[0-9.]+ m below z = 0 \(limit [0-9.]+ m\) at x = [0-9.]+ m "
+                         r"\(the soil there cannot carry it\)")
     assert s["stopped"] is False and s["model_time_s"] < s["max_time_s"]
     assert (out / "log.csv").is_file() and (out / "time_history.png").is_file()
