@@ -35,7 +35,7 @@ SIDES = ("left", "right")
 TRACKS = ("both", "left", "right")
 #: Parameters averaged over a contact, in the column order of TrackSoil arrays.
 BLENDED = ("k", "n", "c", "phi", "K", "gamma", "reload_base", "reload_slope",
-           "slip_sinkage")
+           "slip_sinkage", "multipass")
 
 
 @dataclass(frozen=True)
@@ -277,6 +277,7 @@ class TrackSoil:
         q = [(hi - lo) * inv for lo, hi in zip(ia, ib)]
         return MixedSoil(k=q[0], n=q[1], c=q[2], phi=q[3], K=q[4], gamma=q[5],
                          reload_base=q[6], reload_slope=q[7], slip_sinkage=q[8],
+                         multipass=q[9],
                          name="mixed", source="soils averaged over the contact")
 
     def _integral(self, i: int, x: float):

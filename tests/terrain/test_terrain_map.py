@@ -153,6 +153,18 @@ def two_patches(boundary=8.0, left=LOAM, right=None):
     return TerrainMap(patches=tuple(patches), name="two patches")
 
 
+def test_a_contact_over_two_soils_keeps_their_multipass_coefficient():
+    """Saarilahti's a (terrain.multipass) is averaged over the contact like the other
+    soil parameters: two soils with a = 2 and 3, half the contact on each, give 2.5,
+    not the default 3.5 of a Soil built without it."""
+    soft, firm = LOAM.with_(multipass=2.0), WEAK.with_(multipass=3.0)
+    m = TerrainMap(patches=(Patch(-100.0, 8.0, "both", soft), Patch(8.0, 1000.0, "both", firm)),
+                   name="two multipass soils")
+    t = m.track("left", 0.375, -20.0, 50.0)
+    assert t.over(7.8, 8.2).multipass == pytest.approx(2.5, rel=1e-12)
+    assert t.over(7.9, 8.3).multipass == pytest.approx(0.25 * 2.0 + 0.75 * 3.0, rel=1e-12)
+
+
 def test_contact_average_is_the_box_average_of_the_step():
     t = two_patches().track("left", 0.375, -20.0, 50.0)
     L, xb = 0.4, 8.0
