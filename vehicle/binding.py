@@ -89,10 +89,6 @@ class SimulationDiverged(RuntimeError):
     sunk = ""
 
 
-class _Sunk(str):
-    """A divergence text that says a wheel sank to its axle (see SimulationDiverged)."""
-
-
 class SimulationLog:
     """Every ``log_every``-th step of a run, preallocated NumPy arrays (SI).
 
@@ -544,7 +540,7 @@ class TerrainBinding:
 
         def diverged(t, text, sunk=False):
             binding.message = log.message = f"diverged at t = {t:.3f} s: {text}"
-            if sunk or isinstance(text, _Sunk):
+            if sunk:
                 binding.sunk = f"at t = {t:.2f} s: {text}"
             return False
 
@@ -592,7 +588,7 @@ class TerrainBinding:
             last_state[1] = z
             bad = check_state(x, z, vx, vz, w)
             if bad is not None:
-                return diverged(t, bad)
+                return diverged(t, *bad)
             # powertrain shaft speed: shaft speeds relative to the housings, weighted
             w_in = 0.0
             for i, c in driven_groups:
@@ -665,8 +661,9 @@ class TerrainBinding:
 
 
 def _state_check(names, r0, pen_limit):
-    """check(x, z, vx, vz, w) -> None, or the divergence text: a wheel's state is
-    not finite, or its centre sank below D/2 - the terrain's penetration limit."""
+    """check(x, z, vx, vz, w) -> None, or (the divergence text, sunk): a wheel's
+    state is not finite (sunk False), or its centre sank below D/2 - the terrain's
+    penetration limit (sunk True: SimulationDiverged.sunk)."""
     isfinite = math.isfinite
     W = range(len(names))
     sink_limits = [(i, r0[i] - pen_limit[i]) for i in W]   # lowest centre height [m]
@@ -675,11 +672,11 @@ def _state_check(names, r0, pen_limit):
         if not isfinite(sum(x) + sum(z) + sum(vx) + sum(vz) + sum(w)):
             for i in W:
                 if not isfinite(x[i] + z[i] + vx[i] + vz[i] + w[i]):
-                    return f"wheel {names[i]}: state is not finite"
+                    return f"wheel {names[i]}: state is not finite", False
         for i, limit in sink_limits:
             if z[i] < limit:
-                return _Sunk(f"wheel {names[i]} sank {r0[i] - z[i]:.3f} m below z = 0 "
-                             f"(limit {pen_limit[i]:.3f} m) at x = {x[i]:.2f} m")
+                return (f"wheel {names[i]} sank {r0[i] - z[i]:.3f} m below z = 0 "
+                        f"(limit {pen_limit[i]:.3f} m) at x = {x[i]:.2f} m", True)
         return None
 
     return check
