@@ -43,10 +43,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from terrain.soil import PARAMETERS   # the column order of the field's arrays
+from terrain.soil import LIMITS, PARAMETERS   # PARAMETERS: the field arrays' column order
 from terrain.validation import check_range
-#: Bounded parameters and their open interval (lo, hi), logistic transform.
-BOUNDED = {"n": (0.0, 2.0), "phi": (0.0, math.radians(60.0))}
+
+#: Bounded parameters and their open interval (lo, hi) of the logistic transform:
+#: the soil's valid range (terrain.soil.LIMITS) without its ends.
+BOUNDED = {name: LIMITS[name][:2] for name in ("n", "phi")}
 #: Largest relative standard deviation of a parameter.
 MAX_SPREAD = 1.0
 

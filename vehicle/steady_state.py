@@ -324,7 +324,7 @@ def _steady_state(spec, soil, inflation, slip, closure, g, model, slope, earlier
     stands = slip >= 1.0
     standing = np.where(stands, 0.0, 1.0)    # undriven wheels roll unless the truck stands
     rolling = [1.0 if a.driven else standing for a in spec.axles]
-    opened = open_axles(spec) if split else [False] * len(spec.axles)
+    opened = _open_on_split(spec, soils)
     # standing (s = 1), the following axles stand in the ruts the axles ahead left
     # while the truck still drove on (rope slack, static axle loads), not in ruts
     # made under the final pull (time domain: the braking truck stops within less
@@ -445,6 +445,12 @@ def open_axles(spec: TruckSpec) -> list:
     of vehicle.driveline.spin_groups)?"""
     return [a.driven and a.differential == "open" and spec.coupling.kind != "locked"
             for a in spec.axles]
+
+
+def _open_on_split(spec: TruckSpec, soils) -> list:
+    """:func:`open_axles` where the (left, right) ``soils`` differ; on one soil an
+    open differential turns both wheels alike, so no axle counts as open."""
+    return open_axles(spec) if soils[0] is not soils[1] else [False] * len(spec.axles)
 
 
 def axle_forces(axle, rolling, left: terrain.WheelResult, right: terrain.WheelResult,
@@ -693,8 +699,7 @@ def _grade_broyden(spec: TruckSpec, soil, inflation, closure, model, g, earlier,
     idle = _idle_axles(spec, True)
     working = [k for k in range(len(spec.axles)) if k not in idle]
     rolling = [1.0 if a.driven else 0.0 for a in spec.axles]   # standing: no R undriven
-    opened = (open_axles(spec) if _soil_pair(soil)[0] is not _soil_pair(soil)[1]
-              else [False] * len(spec.axles))
+    opened = _open_on_split(spec, _soil_pair(soil))
     tol = 1e-2 * GRADE_TOLERANCE
 
     def residuals(theta, x2, todo):
