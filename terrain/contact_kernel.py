@@ -149,6 +149,16 @@ def _cell(x, g):
 
 
 @_jit
+def contact_length(r0, d, height, rut):
+    """Contact length L = sqrt(d0 (D - d0)) [m] of the undeformed tire (radius ``r0``,
+    diameter ``d`` [m]) whose centre stands at ``height`` [m] over a rut ``rut`` [m]
+    deep, d0 = r0 - height - rut its penetration below the rut (docs/model.md step 2);
+    0 where it does not reach below the rut (or reaches its axle)."""
+    d0 = r0 - height - rut
+    return math.sqrt(d0 * (d - d0)) if 0.0 < d0 < r0 else 0.0
+
+
+@_jit
 def rut_under_contour(layer, cell, height, r0, d, g):
     """Depth h_1 [m] of the earlier rut a following wheel reloads: the mean of the
     record ``layer`` (loaded depths per cell [m]) over the cells under its
@@ -161,10 +171,10 @@ def rut_under_contour(layer, cell, height, r0, d, g):
     z'(x) = dz sqrt(x/L) below the rebounded surface), so a rut whose depth steps
     is met over L of travel, not at one cell."""
     h = layer[cell]
-    d0 = r0 - height - h
-    if not (0.0 < d0 < r0):
+    L = contact_length(r0, d, height, h)
+    if not L > 0.0:
         return h
-    last = cell + int(math.sqrt(d0 * (d - d0)) / g[G_CELL_SIZE] + 0.5)
+    last = cell + int(L / g[G_CELL_SIZE] + 0.5)
     cells = int(g[G_CELLS])
     if last > cells - 1:
         last = cells - 1

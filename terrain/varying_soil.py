@@ -14,14 +14,18 @@ at x, and the measured (rebounded) rut uses the soil of each cell.
 """
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
+from terrain.contact_kernel import contact_length
 from terrain.sinkage import unloaded_depth
 from terrain.soft_soil import SoftSoil, SoftSoilContact
 from terrain.steady_state import solve_wheel
 from terrain.terrain_map import TerrainMap
+
+
+#: the kernel's contact length as plain Python (called per wheel and step from Python)
+_contact_length = contact_length.py_func
 
 
 def side_of(setup) -> str:
@@ -83,8 +87,7 @@ class VaryingSoilContact(SoftSoilContact):
         """Contact length L [m] of the undeformed tire at ``height`` [m] over the rut
         it runs in (0 when it does not touch)."""
         w = self.wheels[wheel]
-        d = w.R0 - height - self.prior_rut_depth(wheel, x)
-        return math.sqrt(d * (w.D - d)) if 0.0 < d < w.R0 else 0.0
+        return _contact_length(w.R0, w.D, height, self.prior_rut_depth(wheel, x))
 
     def evaluate(self, x, height, vertical_velocity, forward_velocity, spin_rate):
         """Set each wheel's soil from the map over its contact, then SoftSoilContact's law."""
