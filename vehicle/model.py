@@ -530,6 +530,11 @@ class TruckModel:
         # is below it, so a truck at rest (residual at round-off from the first
         # iteration) stalled Newton once the wheels no longer carried 6 dof each
         ti.newton.absoluteTolerance = 1e-8
+        # the sparse LU (Eigen) rather than the dense one: the same Newton
+        # iterations (end traction equal to 1e-9), and with wheel bodies the
+        # integration of the 4x4 (43 + 44 unknowns) 10-20 % and of the 8x8
+        # (79 + 112) about 25 % faster (benchmarks/tow_test.py; README, "Speed")
+        ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
         ss.solution.file.write = False
         ss.solution.sensors.active = False
         return ss

@@ -2,16 +2,69 @@
 from __future__ import annotations
 
 import numpy as np
+from matplotlib import rcParams
+from matplotlib.font_manager import FontProperties
 # matplotlib's Figure and its Agg canvas, not pyplot: the figures are files, and
 # pyplot's import, backend selection and figure manager cost start-up time of
 # every command that draws
 from matplotlib.figure import Figure
+from matplotlib.textpath import TextToPath
 
 from scenarios.io import terrain_report
 
 KN = 1e-3
 #: resolution of the PNG figures [dots per inch]
 DPI = 110
+#: fixed margins [in] of the figures: left for the tick labels and the axis label,
+#: bottom for the x label, top for the title (what Matplotlib's tight layout gave
+#: these figures, rounded up).  A fixed layout rather than ``tight_layout``, which
+#: lays out every text once more to measure it: about 0.4 s of the time history's
+#: 1.1 s (benchmarks/speed_table.py, ``main``)
+LEFT_IN, BOTTOM_IN, TOP_IN, PAD_IN = 0.8, 0.6, 0.4, 0.12
+_TEXT = TextToPath()
+
+
+def text_width(texts, fontsize: float) -> float:
+    """Width [in] of the widest of ``texts`` at ``fontsize`` [pt], from the font's
+    metrics (nothing is drawn); 0 for none."""
+    prop = FontProperties(size=fontsize)
+    return max((_TEXT.get_text_width_height_descent(t, prop, ismath=False)[0]
+                for t in texts), default=0.0) / 72.0
+
+
+def legend_width(labels, fontsize: float) -> float:
+    """Width [in] of a legend of ``labels`` at ``fontsize`` [pt] in Matplotlib's
+    legend geometry (rcParams: border pad each side, handle length, handle-text
+    pad, in font sizes)."""
+    em = fontsize / 72.0
+    pads = (2.0 * rcParams["legend.borderpad"] + rcParams["legend.handlelength"]
+            + rcParams["legend.handletextpad"])
+    return text_width(labels, fontsize) + pads * em
+
+
+def left_margin(axes) -> float:
+    """Left margin [in] for ``axes``: their widest y tick label (the formatter's text
+    of the locator's ticks, measured, not drawn), the tick and label pads and the
+    axis label's line, at least :data:`LEFT_IN`."""
+    widest = 0.0
+    for a in axes:
+        axis = a.yaxis
+        texts = axis.get_major_formatter().format_ticks(list(axis.get_majorticklocs()))
+        widest = max(widest, text_width(texts, FontProperties(
+            size=rcParams["ytick.labelsize"]).get_size_in_points()))
+    pads = (rcParams["ytick.major.size"] + rcParams["ytick.major.pad"]
+            + rcParams["axes.labelpad"]) / 72.0
+    label = 1.2 * FontProperties(size=rcParams["axes.labelsize"]).get_size_in_points() / 72.0
+    return max(LEFT_IN, widest + pads + label + PAD_IN)
+
+
+def fixed_layout(fig, right: float = PAD_IN, bottom: float = BOTTOM_IN, hspace: float = 0.1):
+    """Place the axes of ``fig`` by fixed margins [in]: left by their tick labels
+    (:func:`left_margin`), top :data:`TOP_IN`, ``right`` and ``bottom`` given by the
+    figure's own legends and strips."""
+    w, h = fig.get_size_inches()
+    fig.subplots_adjust(left=left_margin(fig.axes) / w, right=1.0 - right / w,
+                        top=1.0 - TOP_IN / h, bottom=bottom / h, hspace=hspace)
 
 
 def envelope(t, y, columns: int):
@@ -102,14 +155,28 @@ def time_history(log: dict, path, title: str, measured: dict | None = None,
             if name in measured and factor is not None:
                 ax[i].plot(tm, np.asarray(measured[name]) * factor, MEASURED_STYLE[name],
                            lw=1, label=f"measured {name}")
+    labels = []
     for a in ax:
         a.grid(True, alpha=0.3)
+        labels += [ln.get_label() for ln in a.get_lines()]
         a.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, borderaxespad=0.0)
     ax[0].set_title(title)
-    terrain_report.add_soil_strip(fig, ax, log)
-    fig.tight_layout()
+    # the legends right of the axes (1 % of their width off them)
+    right = legend_width(labels, 8) + 0.015 * fig.get_figwidth() + PAD_IN
+    strip = terrain_report.add_soil_strip(fig, ax, log)
+    fixed_layout(fig, right, BOTTOM_IN if strip is None else
+                 strip_bottom(fig.get_figheight(), strip, len(ax), 0.1), hspace=0.1)
     fig.savefig(path, dpi=DPI)
     return fig
+
+
+def strip_bottom(height: float, strip, rows: int, hspace: float) -> float:
+    """Bottom margin [in] of a figure of ``rows`` axes, ``height`` [in] tall, whose
+    last axis carries a strip below it reaching ``strip`` of its height
+    (terrain_report.add_soil_strip): B = strip h_a + BOTTOM_IN with
+    h_a = (height - TOP_IN - B) / (rows + (rows - 1) hspace), solved for B."""
+    c = strip / (rows + (rows - 1) * hspace)
+    return (c * (height - TOP_IN) + BOTTOM_IN) / (1.0 + c)
 
 
 def traction_slip(slip, traction, steady_slip, steady_traction, path, title: str,
@@ -159,6 +226,6 @@ def traction_slip(slip, traction, steady_slip, steady_traction, path, title: str
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8, loc="lower right")
     ax.set_title(title, fontsize=10)
-    fig.tight_layout()
+    fixed_layout(fig)
     fig.savefig(path, dpi=DPI)
     return {"points": int(np.size(slip)), "notes": notes, "figure": fig}

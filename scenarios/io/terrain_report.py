@@ -91,14 +91,21 @@ def _seed_text(seed):
     return int(seed)
 
 
-def add_soil_strip(fig, axes, log: dict) -> None:
+#: the soil strip below the time history's last axis: its top and bottom, in that
+#: axis' heights below it
+STRIP_TOP, STRIP_BOTTOM = 0.26, 0.42
+
+
+def add_soil_strip(fig, axes, log: dict) -> float | None:
     """Below the last axis of the time history: k under FL and FR (colour)
-    over time, a strip per track side (nothing without ``k_FL`` in ``log``)."""
+    over time, a strip per track side (nothing without ``k_FL`` in ``log``).
+    Returns how far below that axis the strip reaches, in its heights
+    (:data:`STRIP_BOTTOM`), or None."""
     if "k_FL" not in log:
-        return
+        return None
     last = axes[-1]
     fig.set_figheight(fig.get_figheight() + 1.0)
-    strip = last.inset_axes([0.0, -0.42, 1.0, 0.16], sharex=last)
+    strip = last.inset_axes([0.0, -STRIP_BOTTOM, 1.0, STRIP_BOTTOM - STRIP_TOP], sharex=last)
     k = np.vstack([log["k_FL"], log["k_FR"]]) * 1e-6
     t = log["time"]
     lo, hi = float(np.min(k)), float(np.max(k))
@@ -113,3 +120,4 @@ def add_soil_strip(fig, axes, log: dict) -> None:
     bar = fig.colorbar(mesh, cax=strip.inset_axes([1.01, 0.0, 0.02, 1.0]))
     bar.set_ticks([lo, hi])
     bar.ax.tick_params(labelsize=6)
+    return STRIP_BOTTOM

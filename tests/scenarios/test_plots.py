@@ -79,3 +79,57 @@ def test_envelope_keeps_every_peak_and_at_most_four_samples_per_column():
     assert (tr[0], tr[-1]) == (t[0], t[-1])
     short_t, short_y = plots.envelope(t[:1000], y[:1000], 500)
     assert np.array_equal(short_t, t[:1000]) and np.array_equal(short_y, y[:1000])
+
+
+def _drawn_ticklabels(axis):
+    """The tick labels ``axis`` draws: those of its ticks inside the view, with text."""
+    lo, hi = sorted(axis.get_view_interval())
+    return [tl for loc, tl in zip(axis.get_majorticklocs(), axis.get_majorticklabels())
+            if lo <= loc <= hi and tl.get_text()]
+
+
+def _inside(fig, artist):
+    """The artist's drawn extent lies within the figure (pixels, after a draw)."""
+    box = artist.get_window_extent()
+    w, h = fig.canvas.get_width_height()
+    return box.x0 >= 0.0 and box.y0 >= 0.0 and box.x1 <= w and box.y1 <= h
+
+
+@pytest.mark.parametrize("replay", [False, True])
+def test_the_fixed_layout_keeps_every_label_legend_and_strip_inside_the_figure(tmp_path,
+                                                                                replay):
+    """plots.fixed_layout places the axes by fixed margins and the legends' measured
+    width instead of Matplotlib's tight layout: every tick label, axis label, title and
+    legend (the tow test's, and the replay's with its longest label and the measured
+    columns) is drawn inside the figure, the legends right of their axes; the soil
+    strip of a varying terrain and its x label too."""
+    t = np.linspace(0.0, 20.0, 200)
+    log = {k: 1e4 * np.sin(t) for k in ("speed", "slip_front", "slip_RL", "rope_force",
+                                        "circumferential_force_front", "rolling_resistance",
+                                        "brake_force", "drive_torque", "rut_depth_front",
+                                        "rut_depth_rear", "omega_FL", "omega_RL",
+                                        "effective_radius_FL", "effective_radius_RL")}
+    log.update(time=t, k_FL=1e6 * (1.5 + np.sin(t)), k_FR=1e6 * (1.5 + np.cos(t)))
+    measured = {"time": t, "rope_force": 1e4 * np.cos(t), "rut_depth_rear": np.cos(t)}
+    fig = plots.time_history(log, tmp_path / "th.png", "a title",
+                             measured if replay else None, brake=not replay)
+    fig.canvas.draw()
+    labels = [tx.get_text() for a in fig.axes[:5] for tx in a.get_legend().get_texts()]
+    assert ("model: hitch force imposing the record's speed" in labels) == replay
+    (strip,) = fig.axes[4].child_axes
+    assert _inside(fig, strip) and _inside(fig, strip.xaxis.label)
+    for a in fig.axes[:5]:
+        legend = a.get_legend()
+        assert _inside(fig, legend)
+        assert legend.get_window_extent().x0 >= a.get_window_extent().x1
+        assert _inside(fig, a.yaxis.label)
+        assert all(_inside(fig, tl) for tl in _drawn_ticklabels(a.yaxis))
+    assert _inside(fig, fig.axes[0].title)
+    drawn = plots.traction_slip(t / 20.0, 1e4 * t, t / 20.0, 1e4 * t, tmp_path / "ts.png",
+                                "a title")["figure"]
+    drawn.canvas.draw()
+    ax = drawn.axes[0]
+    assert _inside(drawn, ax.title) and _inside(drawn, ax.xaxis.label)
+    assert _inside(drawn, ax.yaxis.label) and _inside(drawn, ax.get_legend())
+    assert all(_inside(drawn, tl) for tl in _drawn_ticklabels(ax.yaxis)
+               + _drawn_ticklabels(ax.xaxis))
