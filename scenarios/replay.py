@@ -43,7 +43,8 @@ import numpy as np
 
 import terrain
 from scenarios import tow_test
-from scenarios.io import csv_input, definitions, output, plots
+from scenarios.io import csv_input, definitions, output
+from scenarios.io.figure_workers import InProcess
 from scenarios.io.progress import ProgressBar
 from scenarios.runtime import interrupt
 from vehicle.binding import Replay, SimulationDiverged
@@ -245,10 +246,11 @@ def replay_summary(summary: dict, record: dict, errors: dict) -> dict:
     return out
 
 
-def write_replay(run, out_dir, record: dict) -> None:
+def write_replay(run, out_dir, record: dict, figures=None) -> None:
     """log.csv, summary.json, time_history.png and traction_slip.png of a replay,
     whole or not at all: the traction figure shows the whole record (no brake
-    start), the record's rope force beside the model's where it has one."""
+    start), the record's rope force beside the model's where it has one.
+    ``figures``: where they are drawn (as :func:`scenarios.tow_test.write_tow_test`)."""
     s = run.summary
     measured = dict(record)
     measured["time"] = record["time"] - record["time"][0]
@@ -259,14 +261,17 @@ def write_replay(run, out_dir, record: dict) -> None:
     rec = None
     if "rope_force" in record:
         rec = (np.interp(measured["time"], run.log["time"], slip), record["rope_force"])
+    figures = figures or InProcess()
     with output.atomic_directory(out_dir) as tmp:
+        drawn = [figures.draw("time_history", run.log, tmp / "time_history.png", title,
+                              measured, brake=False),
+                 figures.draw("traction_slip", slip, run.log["rope_force"], run.steady_slip,
+                              run.steady_traction, tmp / "traction_slip.png", title,
+                              label="model: rope force vs front slip, whole record",
+                              measured=rec, braking=False)]
         output.write_csv(tmp / "log.csv", run.log)
         output.write_json(tmp / "summary.json", {**s, **tow_test.provenance_of(run)})
-        plots.time_history(run.log, tmp / "time_history.png", title, measured, brake=False)
-        plots.traction_slip(slip, run.log["rope_force"], run.steady_slip, run.steady_traction,
-                            tmp / "traction_slip.png", title,
-                            label="model: rope force vs front slip, whole record",
-                            measured=rec, braking=False)
+        figures.wait(drawn)
 
 
 #: the shipped example record (made by softsoil itself, see make_example_record)

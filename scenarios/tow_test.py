@@ -29,6 +29,7 @@ import numpy as np
 
 import terrain
 from scenarios.io import definitions, output, terrain_report
+from scenarios.io.figure_workers import InProcess
 from scenarios.io.progress import ProgressBar
 from scenarios.io.provenance import settings_record
 from scenarios.manoeuvre import BrakeTruck, Standstill, TowRope, TowTestManoeuvre
@@ -571,26 +572,29 @@ def pressure_text(value) -> str:
 
 
 def write_tow_test(run: TowTestRun, out_dir, measured: dict | None = None,
-                   animate: bool = False) -> None:
+                   animate: bool = False, figures=None) -> None:
     """Write log.csv, summary.json, time_history.png and traction_slip.png (and
     with ``animate`` animation.gif, scenarios.io.animation) into ``out_dir``, whole
-    or not at all."""
+    or not at all.  ``figures``: where the figures are drawn
+    (scenarios.io.figure_workers: ``FigureWorkers``, or in this process by default)."""
     s = run.summary
     title = (f"{s['truck'].split(',')[0].split('(')[0].strip()} on {s['soil']}, "
              f"{pressure_text(s['inflation_bar'])} bar: "
              f"T = {s['traction_N'] / 1e3:.1f} kN, U = {s['circumferential_force_N'] / 1e3:.1f} kN"
              f"{variant_label(run.settings)}")
-    from scenarios.io import plots  # Matplotlib only where figures are drawn
+    figures = figures or InProcess()
+    t_b = s["brake_start_time_s"]
+    braking = run.log["time"] >= (t_b if t_b is not None else math.inf)
     with output.atomic_directory(out_dir) as tmp:
+        drawn = [figures.draw("time_history", run.log, tmp / "time_history.png", title,
+                              measured),
+                 figures.draw("traction_slip", run.log["slip_front"][braking],
+                              run.log["rope_force"][braking], run.steady_slip,
+                              run.steady_traction, tmp / "traction_slip.png", title)]
         output.write_csv(tmp / "log.csv", run.log)
         output.write_json(tmp / "summary.json", {**run.summary, **provenance_of(run),
                                                  "definitions": definitions.TOW_TEST})
-        plots.time_history(run.log, tmp / "time_history.png", title, measured)
-        t_b = s["brake_start_time_s"]
-        braking = run.log["time"] >= (t_b if t_b is not None else math.inf)
-        plots.traction_slip(run.log["slip_front"][braking], run.log["rope_force"][braking],
-                            run.steady_slip, run.steady_traction, tmp / "traction_slip.png",
-                            title)
+        figures.wait(drawn)
         if animate:
             from scenarios.io.animation import write_animation
             write_animation(run, tmp / "animation.gif", title)

@@ -12,6 +12,7 @@ from dataclasses import replace
 
 import terrain
 from scenarios import tow_test
+from scenarios.io import figure_workers
 from scenarios.cli.options import (add_calibration_option, add_model_option,
                                    add_terrain_option, add_time_domain_closure_option,
                                    add_truck_options, apply_terrain_option, calibrated_soil,
@@ -141,9 +142,10 @@ def run_command(args) -> int:
     (nothing written)."""
     settings = settings_from_args(args)
     progress = False if args.no_progress else None
-    try:
+    # the figures are drawn beside the run (scenarios.io.figure_workers)
+    with figure_workers.for_this_machine() as figures:
         if args.replay:
-            return run_replay_command(args, settings, progress)
+            return run_replay_command(args, settings, progress, figures)
         try:
             run = run_tow_test(settings, progress=progress)
         except SimulationDiverged as err:
@@ -153,9 +155,8 @@ def run_command(args) -> int:
             return 3
         for line in warnings_of(run.summary):
             print(line, file=sys.stderr)
-        write_tow_test(run, args.out, animate=getattr(args, "animate", False))
-    except KeyboardInterrupt:
-        raise                       # scenarios.cli.main reports it: one line, exit 130
+        write_tow_test(run, args.out, animate=getattr(args, "animate", False),
+                       figures=figures)
     s = run.summary
     stop = (f"stood still at t = {s['standstill_time_s']:.1f} s" if s["stopped"] else
             "invalid test, see below" if s.get("valid") is False else
@@ -172,7 +173,7 @@ def run_command(args) -> int:
     return 0
 
 
-def run_replay_command(args, settings, progress) -> int:
+def run_replay_command(args, settings, progress, figures=None) -> int:
     """``softsoil tow-test --replay record.csv``."""
     # lazy: keeps start-up free of Matplotlib
     from scenarios.replay import read_record, run_replay, write_replay
@@ -184,7 +185,7 @@ def run_replay_command(args, settings, progress) -> int:
         print(f"softsoil tow-test: simulation stopped: {text}{step_hint(settings)}; "
               f"nothing written", file=sys.stderr)
         return 3
-    write_replay(run, args.out, record)
+    write_replay(run, args.out, record, figures)
     errs = run.summary["replay"]["errors"]
     text = ", ".join(f"{k} rms {v['rms']:.4g} {v['unit']}, peak {v['peak']:.4g} {v['unit']}"
                      for k, v in errs.items())

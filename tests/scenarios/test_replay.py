@@ -7,7 +7,7 @@ import pytest
 
 from scenarios import cli, replay
 
-from scenarios.io import output
+from scenarios.io import figure_workers, output, plots
 
 GOOD = ("time [s],speed [m/s],omega_front [rad/s]\n0,0,0\n0.5,0.1,0.2\n1.0,0.2,0.4\n")
 
@@ -71,9 +71,11 @@ def test_replaying_softsoils_own_record_reproduces_it(tmp_path, monkeypatch):
     record = tmp_path / "record.csv"
     replay.make_example_record(record)
     drawn = {}
-    real = replay.plots.traction_slip
-    monkeypatch.setattr(replay.plots, "traction_slip",
+    real = plots.traction_slip
+    monkeypatch.setattr(plots, "traction_slip",
                         lambda *a, **kw: drawn.setdefault("fig", real(*a, **kw)))
+    # the figures drawn in this process, where the patched function can count them
+    monkeypatch.setattr(figure_workers, "for_this_machine", figure_workers.InProcess)
     out = tmp_path / "replay"
     assert cli.main(["tow-test", "--replay", str(record), "--out", str(out),
                      "--no-progress"]) == 0
