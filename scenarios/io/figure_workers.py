@@ -2,11 +2,11 @@
 
 The workers import Matplotlib while the truck is integrated, then draw a run's
 figures side by side while the run's own process writes its CSV and JSON files.
-On a machine with a spare core this takes Matplotlib's import and the drawing of
-all but the slowest figure off the command's wall time (README, "Speed"); the CPU
-time is the same.  The figures are the same files as drawn in-process
-(:class:`InProcess`, the default of every writer): the same functions of
-:mod:`scenarios.io.plots` on the same data.
+On a machine with a spare core this takes Matplotlib's import (about 0.7 s) off the
+command's wall time, and the run's process writes its CSV and JSON files while the
+figures are drawn; the CPU time is the same (README, "Speed").  The figures are the
+same files as drawn in-process (:class:`InProcess`, the default of every writer):
+the same functions of :mod:`scenarios.io.plots` on the same data.
 
 A figure is named by its function in :mod:`scenarios.io.plots` (``"time_history"``),
 so that the run's process never imports Matplotlib.  The workers ignore Ctrl-C and
@@ -71,7 +71,7 @@ class FigureWorkers(InProcess):
     Ctrl-C inside it the workers are ended at once, else when it closes.
     """
 
-    def __init__(self, workers: int = 2):
+    def __init__(self, workers: int = 1):
         # fork where there is one: the workers start from this process's imports
         method = "fork" if "fork" in multiprocessing.get_all_start_methods() else None
         self._pool = ProcessPoolExecutor(max_workers=workers,
@@ -108,9 +108,13 @@ class FigureWorkers(InProcess):
         return False
 
 
-def for_this_machine(workers: int = 2):
+def for_this_machine(workers: int = 1):
     """:class:`FigureWorkers` where this process may use more than one core, else
-    :class:`InProcess` (no core to draw beside the run)."""
+    :class:`InProcess` (no core to draw beside the run).  One worker: it takes
+    Matplotlib's import and the drawing off the run's process at no extra CPU time;
+    a second one draws the second figure alongside, but imports Matplotlib once
+    more (about 0.7 s of CPU), which on a loaded machine costs more wall time than
+    it saves (README, "Speed")."""
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else \
         (os.cpu_count() or 1)
     return FigureWorkers(workers) if cores > 1 else InProcess()
