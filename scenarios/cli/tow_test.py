@@ -19,6 +19,7 @@ from scenarios.cli.options import (add_calibration_option, add_model_option,
                                    model_from_args, parse_pressures, soil_name_of,
                                    truck_from_args)
 from scenarios.manoeuvre import BrakeTruck
+from scenarios.replay import read_record, run_replay, write_replay
 from scenarios.tow_test import (END_WINDOW, EXIT_INVALID, TowTestSettings, pressure_text,
                                 run_tow_test, warnings_of, write_tow_test)
 from terrain.soil import resolve_soils
@@ -142,17 +143,14 @@ def run_command(args) -> int:
     (nothing written)."""
     settings = settings_from_args(args)
     progress = False if args.no_progress else None
+    if args.replay:
+        return run_replay_command(args, settings, progress)
     # the figures are drawn beside the run (scenarios.io.figure_workers)
     with figure_workers.for_this_machine() as figures:
-        if args.replay:
-            return run_replay_command(args, settings, progress, figures)
         try:
             run = run_tow_test(settings, progress=progress)
         except SimulationDiverged as err:
-            text = " ".join(str(err).split())
-            print(f"softsoil tow-test: simulation stopped: {text}{step_hint(settings)}; "
-                  f"nothing written", file=sys.stderr)
-            return 3
+            return stopped(err, settings)
         for line in warnings_of(run.summary):
             print(line, file=sys.stderr)
         write_tow_test(run, args.out, animate=getattr(args, "animate", False),
@@ -173,19 +171,23 @@ def run_command(args) -> int:
     return 0
 
 
-def run_replay_command(args, settings, progress, figures=None) -> int:
+def stopped(err: SimulationDiverged, settings) -> int:
+    """The one line of a run whose integration stopped (nothing written); exit 3."""
+    text = " ".join(str(err).split())
+    print(f"softsoil tow-test: simulation stopped: {text}{step_hint(settings)}; "
+          f"nothing written", file=sys.stderr)
+    return 3
+
+
+def run_replay_command(args, settings, progress) -> int:
     """``softsoil tow-test --replay record.csv``."""
-    # lazy: keeps start-up free of Matplotlib
-    from scenarios.replay import read_record, run_replay, write_replay
     record = read_record(args.replay)
-    try:
-        run = run_replay(settings, record, progress)
-    except SimulationDiverged as err:
-        text = " ".join(str(err).split())
-        print(f"softsoil tow-test: simulation stopped: {text}{step_hint(settings)}; "
-              f"nothing written", file=sys.stderr)
-        return 3
-    write_replay(run, args.out, record, figures)
+    with figure_workers.for_this_machine() as figures:
+        try:
+            run = run_replay(settings, record, progress)
+        except SimulationDiverged as err:
+            return stopped(err, settings)
+        write_replay(run, args.out, record, figures)
     errs = run.summary["replay"]["errors"]
     text = ", ".join(f"{k} rms {v['rms']:.4g} {v['unit']}, peak {v['peak']:.4g} {v['unit']}"
                      for k, v in errs.items())
