@@ -1,7 +1,7 @@
 """Where the tow test's integration time goes: Exudyn's own timers.
 
 Run:  python benchmarks/exudyn_profile.py [--soil loam] [--pressure 7.5]
-          [--wheels bodies,spin] [--solvers sparse,dense]
+          [--wheels bodies,spin] [--solvers sparse,dense] [--truck man-451-test]
 
 Runs the default tow test (the whole procedure, 5 ms step) once per wheel
 formulation (docs/model.md sec. 7.0) and linear solver, each in its own Python
@@ -50,6 +50,9 @@ vm.TruckModel.settings = settings
 st = TowTestSettings(soil=terrain.SOILS[a["soil"]], inflation=a["pressure"] * 1e5,
                      soil_name=a["soil"])
 st = replace(st, integration=replace(st.integration, wheels=a["wheels"]))
+if a["truck"] != "man-451-test":
+    from vehicle.spec import load_truck
+    st = replace(st, truck=load_truck(a["truck"]))
 run_tow_test(st, progress=False)            # kernels loaded, caches warm
 a["show"] = True
 s = run_tow_test(st, progress=False).summary
@@ -61,12 +64,14 @@ TIMERS = ("Python", "ODE2RHS", "reactionForces", "AERHS", "newtonIncrement",
           "integrationFormula", "factorization")
 
 
-def profile(wheels: str, solver: str, soil: str, pressure: float) -> dict:
+def profile(wheels: str, solver: str, soil: str, pressure: float,
+            truck: str = "man-451-test") -> dict:
     """One case in its own process: wall [s], T [N], the timers' shares [%] and the
     Newton iterations per step."""
     env = dict(os.environ, PYTHONPATH=str(HERE))
     out = subprocess.run([sys.executable, "-c", _RUN, json.dumps(
-        {"wheels": wheels, "solver": solver, "soil": soil, "pressure": pressure})],
+        {"wheels": wheels, "solver": solver, "soil": soil, "pressure": pressure,
+         "truck": truck})],
         cwd=HERE, env=env, capture_output=True, text=True, check=True).stdout
     result = json.loads(out.split("RESULT ", 1)[1].splitlines()[0])
     # the statistics of the last run (the one with the timers on)
@@ -86,14 +91,16 @@ def main(argv=None) -> None:
     parser.add_argument("--pressure", type=float, default=7.5, help="inflation [bar]")
     parser.add_argument("--wheels", default="bodies,spin")
     parser.add_argument("--solvers", default="sparse,dense")
+    parser.add_argument("--truck", default="man-451-test", help="a built-in truck")
     args = parser.parse_args(argv)
-    print(f"tow test {args.soil} {args.pressure:g} bar, 5 ms step: integration wall and "
+    print(f"tow test {args.truck} {args.soil} {args.pressure:g} bar, 5 ms step: integration "
+          f"wall and "
           f"Exudyn's CPU-time split [%]")
     print(f"{'wheels':>7} {'solver':>7} {'wall [s]':>9} {'Exudyn [s]':>10} "
           + " ".join(f"{n[:14]:>14}" for n in TIMERS) + "  Newton/step")
     for wheels in args.wheels.split(","):
         for solver in args.solvers.split(","):
-            r = profile(wheels, solver, args.soil, args.pressure)
+            r = profile(wheels, solver, args.soil, args.pressure, args.truck)
             own = r["wall"] * (1.0 - r["Python"] / 100.0)
             print(f"{wheels:>7} {solver:>7} {r['wall']:9.3f} {own:10.3f} "
                   + " ".join(f"{r[n]:14.1f}" for n in TIMERS)
