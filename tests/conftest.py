@@ -31,6 +31,17 @@ def tire():
 
 
 @pytest.fixture(scope="session")
+def short_brake():
+    """``short_brake(truck)``: the brake truck of a shorter tow test, for tests about the
+    test's end state (the truck standing with spinning driven wheels, its traction the
+    steady state's at full slip), not about the default procedure: braking starts 3 m
+    after the last axle entered the ruts (default: 15 m of travel) and the braking force
+    rises at 30 kN/s (default 4 kN/s).  The end state is the same, the run shorter."""
+    from scenarios.manoeuvre import BrakeTruck
+    return lambda truck: BrakeTruck(start_distance=truck.wheelbase + 3.0, force_rate=3.0e4)
+
+
+@pytest.fixture(scope="session")
 def dask_cluster():
     """The scheduler address of one Dask LocalCluster (2 worker processes, 1 thread
     each), shared by every test that compares a Dask run with a local one: starting

@@ -4,8 +4,9 @@ Expected numbers come from closed forms (statics of the spring-borne chassis,
 the differentials' torque and speed rules), from the steady state
 ``vehicle.steady_state.solve_vehicle`` or from the data files themselves; never
 from an earlier run.  The tow tests here start braking 3 m after the last axle
-has entered the ruts (the default is 15 m of travel): the end state, the
-truck standing with spinning wheels, is the same, only the run is shorter.
+has entered the ruts (the default is 15 m of travel) with a braking force rising
+at 30 kN/s (default 4 kN/s; tests/conftest.py, ``short_brake``): the end state,
+the truck standing with spinning wheels, is the same, only the run is shorter.
 """
 import dataclasses
 import json
@@ -18,7 +19,6 @@ import pytest
 import terrain
 import vehicle
 from scenarios import cli
-from scenarios.manoeuvre import BrakeTruck
 from scenarios.tow_test import TowTestSettings, run_tow_test, warnings_of
 from terrain.rigid import RigidGround
 from vehicle.driveline import Driveline, spin_groups
@@ -29,11 +29,14 @@ from vehicle.steady_state import driving_on, driving_slip, solve_vehicle
 from vehicle.tire_data import TIRE_DIR, load_tire, tire_from_dict
 
 
-def short_test(truck, soil, inflation=2.5e5):
-    """Tow-test settings with the brake start 3 m after the last axle entered the ruts."""
-    return TowTestSettings(soil=terrain.SOILS[soil], inflation=inflation, truck=truck,
-                           soil_name=soil,
-                           brake=BrakeTruck(start_distance=truck.wheelbase + 3.0))
+@pytest.fixture(scope="module")
+def short_test(short_brake):
+    """``short_test(truck, soil)``: tow-test settings at 2.5 bar with the shorter
+    braking of tests/conftest.py (``short_brake``)."""
+    def settings(truck, soil, inflation=2.5e5):
+        return TowTestSettings(soil=terrain.SOILS[soil], inflation=inflation, truck=truck,
+                               soil_name=soil, brake=short_brake(truck))
+    return settings
 
 
 # ------------------------------------------------------------------ tires as data
@@ -226,7 +229,7 @@ def test_open_coupling_shares_the_torque_as_specified():
 
 # ------------------------------------------------------------- the built-in family
 @pytest.fixture(scope="module")
-def family():
+def family(short_test):
     """Every built-in truck's tow test on loam and sand at 2.5 bar."""
     return {(n, soil): run_tow_test(short_test(load_truck(n), soil), progress=False)
             for n in TRUCKS for soil in ("loam", "sand")}
@@ -306,7 +309,7 @@ def test_animation_of_an_eight_wheeler(family, tmp_path):
     assert_every_axle_is_drawn(figure, run)
 
 
-def test_open_front_differential_on_uniform_soil_matches_the_locked_one(family):
+def test_open_front_differential_on_uniform_soil_matches_the_locked_one(family, short_test):
     a1, a2 = MAN_451.axles
     spec = dataclasses.replace(MAN_451, axles=(dataclasses.replace(a1, differential="open"), a2))
     s = run_tow_test(short_test(spec, "loam"), progress=False).summary
