@@ -32,9 +32,18 @@ def pick(rows, soil, method, key):
 
 
 @pytest.fixture(scope="module")
-def default_study(tmp_path_factory):
+def default_study(tmp_path_factory, short_brake):
+    """The study of the command's defaults (loam and sand at 7.5, 2.5 and 1.5 bar), run
+    and written as ``softsoil pressure-study`` does it, in this process; its tow tests
+    brake as tests/conftest.py's ``short_brake`` (the same end state, a shorter run)."""
     out = tmp_path_factory.mktemp("study") / "default"
-    assert cli.main(["pressure-study", "--out", str(out), "--no-progress"]) == 0
+    pressures = [7.5, 2.5, 1.5]
+    cases = study.build_cases({n: terrain.SOILS[n] for n in ("loam", "sand")}, pressures,
+                              MAN_451, lambda n, s, p: TowTestSettings(
+                                  soil=s, inflation=p * 1e5, truck=MAN_451, soil_name=n,
+                                  brake=short_brake(MAN_451)))
+    rows = study.run_study(cases, out, SerialExecutor())
+    study.write_study(study.add_percentages(rows, pressures[0]), out, cases)
     return out, read_rows(out)
 
 

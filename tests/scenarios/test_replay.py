@@ -64,25 +64,35 @@ def test_bad_record_via_cli_is_one_line_exit_2_nothing_written(tmp_path, capsys)
     assert not out.exists()
 
 
-def test_replaying_softsoils_own_record_reproduces_it(tmp_path, monkeypatch):
-    """A record made now from the default forward tow test: imposing its speed and
-    front-wheel speed must give back its drive torque and rope force (RMS within 3 %
-    of their peaks) and its ruts (within 2 mm)."""
-    record = tmp_path / "record.csv"
+@pytest.fixture(scope="module")
+def own_replay(tmp_path_factory):
+    """A record made now from the default forward tow test (replay.make_example_record)
+    and its replay by ``softsoil tow-test --replay``, made once for the tests that
+    check it: (record, replay folder, what traction_slip drew)."""
+    folder = tmp_path_factory.mktemp("own")
+    record, out = folder / "record.csv", folder / "replay"
     replay.make_example_record(record)
     drawn = {}
     real = replay.plots.traction_slip
-    monkeypatch.setattr(replay.plots, "traction_slip",
-                        lambda *a, **kw: drawn.setdefault("fig", real(*a, **kw)))
-    out = tmp_path / "replay"
-    assert cli.main(["tow-test", "--replay", str(record), "--out", str(out),
-                     "--no-progress"]) == 0
+    with pytest.MonkeyPatch.context() as monkeypatch:
+        monkeypatch.setattr(replay.plots, "traction_slip",
+                            lambda *a, **kw: drawn.setdefault("fig", real(*a, **kw)))
+        assert cli.main(["tow-test", "--replay", str(record), "--out", str(out),
+                         "--no-progress"]) == 0
+    return record, out, drawn["fig"]
+
+
+def test_replaying_softsoils_own_record_reproduces_it(own_replay):
+    """A record made now from the default forward tow test: imposing its speed and
+    front-wheel speed must give back its drive torque and rope force (RMS within 3 %
+    of their peaks) and its ruts (within 2 mm)."""
+    record, out, figure = own_replay
     errors = json.loads((out / "summary.json").read_text())["replay"]["errors"]
     assert errors["drive_torque"]["rms_relative_to_peak"] < 0.03
     assert errors["rope_force"]["rms_relative_to_peak"] < 0.03
     # traction_slip.png shows the whole record (it was empty: no brake start)
     log_rows = len((out / "log.csv").read_text().splitlines()) - 1
-    assert drawn["fig"]["points"] == log_rows > 100
+    assert figure["points"] == log_rows > 100
     assert errors["rut_depth_front"]["rms"] < 2e-3 and errors["rut_depth_rear"]["rms"] < 2e-3
     assert {p.name for p in out.iterdir()} == {"log.csv", "summary.json", "time_history.png",
                                                 "traction_slip.png", output.MANIFEST}
@@ -94,17 +104,14 @@ def test_replaying_softsoils_own_record_reproduces_it(tmp_path, monkeypatch):
     assert summary["definitions"] == replay.DEFINITIONS
 
 
-def test_softsoils_own_replay_log_replays_as_it_is(tmp_path):
+def test_softsoils_own_replay_log_replays_as_it_is(own_replay, tmp_path):
     """softsoil's own log.csv replays as it is and gives back its own torque and pull
     (RMS within 3 % of their peaks): a round trip through the same model.  The log's
     speed is the one the hitch's controller reached, start-up wiggles included; the
     spin step must predict the speed the controller makes, or the wheels' loads,
     stiff in the speed below v_0, jolt the truck (docs/model.md sec. 9, replay)."""
-    record = tmp_path / "record.csv"
-    replay.make_example_record(record)
-    out, again = tmp_path / "replay", tmp_path / "again"
-    assert cli.main(["tow-test", "--replay", str(record), "--out", str(out),
-                     "--no-progress"]) == 0
+    _, out, _ = own_replay
+    again = tmp_path / "again"
     assert cli.main(["tow-test", "--replay", str(out / "log.csv"), "--out", str(again),
                      "--no-progress"]) == 0
     errors = json.loads((again / "summary.json").read_text())["replay"]["errors"]
