@@ -3,13 +3,11 @@ written through, an output folder moved into another is a stranger's, --out is
 checked before any work, workers get absolute paths, Ctrl-C cancels the Dask
 tasks and is one line in calibrate, and a study locks only its own folder."""
 import os
+import re
 import shutil
 import signal
-import subprocess
-import sys
 import threading
 import time
-from pathlib import Path
 
 import pytest
 
@@ -17,7 +15,6 @@ from scenarios import cli, fit_soil
 from scenarios.calibration_fit import EXAMPLE_MEASURED
 from scenarios.io import output
 
-ROOT = Path(__file__).resolve().parents[2]
 FIT = ["fit-soil", "--plates", str(fit_soil.EXAMPLE_PLATES), "--shear",
        str(fit_soil.EXAMPLE_SHEAR)]
 #: a tow test that would take a while if --out were checked only at the end
@@ -139,19 +136,23 @@ def test_a_study_locks_its_own_folder_not_the_parent(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == []     # no lock file beside it
 
 
-def test_calibrate_prints_one_line_on_ctrl_c(tmp_path):
-    proc = subprocess.Popen([sys.executable, "-m", "scenarios.cli", "calibrate", "--measured",
-                             str(EXAMPLE_MEASURED), "--fit", "loam.k", "--workers", "1",
-                             "--no-progress", "--out", str(tmp_path / "cal")], cwd=ROOT,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env={**os.environ, "PYTHONPATH": str(ROOT)})
-    # the fit takes seconds, the time-domain check (six tow tests) minutes: interrupt
-    # in between (a wait, not a timing assertion)
-    time.sleep(15.0)
-    proc.send_signal(signal.SIGINT)
-    stdout, stderr = proc.communicate(timeout=PATIENCE)
-    if proc.returncode == 0:
-        pytest.skip("the calibration finished before the interrupt arrived")
-    assert proc.returncode == 130
-    assert stderr == "softsoil calibrate: interrupted\n"
-    assert not (tmp_path / "cal").exists()
+#: one drawing of a progress bar on a terminal (scenarios.io.progress): CR, label, bar
+PROGRESS_DRAW = re.compile(r"\r[^\r\n]*\[[#.]+\] +[0-9.]+ % +[0-9.]+ s elapsed, "
+                           r"+(?:[0-9.]+ s left|estimating) ?")
+
+
+def test_calibrate_prints_one_line_on_ctrl_c(tmp_path, on_terminal):
+    # the fit takes seconds, the time-domain check (six tow tests) much longer:
+    # interrupt in between, once the check's progress bar (stderr on a terminal) has
+    # counted its first tow test
+    out = tmp_path / "cal"
+    run = on_terminal("calibrate", "--measured", str(EXAMPLE_MEASURED), "--fit", "loam.k",
+                      "--workers", "1", "--out", str(out))
+    run.wait_for_progress(PATIENCE)
+    run.proc.send_signal(signal.SIGINT)
+    code, stdout, stderr = run.finish(PATIENCE)
+    # a calibration that finished before the signal came tested nothing: a failure
+    assert code != 0, "the calibration finished before the interrupt arrived"
+    assert code == 130, stderr
+    assert PROGRESS_DRAW.sub("", stderr) == "softsoil calibrate: interrupted\n"
+    assert stdout == "" and not out.exists()
