@@ -1,7 +1,8 @@
 """Ctrl-C and kills: one line ``softsoil <command>: interrupted``, exit status 130,
 nothing half-written, finished study runs kept for --resume, and pool workers that
-end when their parent is killed.  Each run is a real subprocess; the waits are
-bounded poll loops (no wall-clock assertions)."""
+end when their parent is killed.  Each interrupted run is a real subprocess (a
+resume after it runs in this process); the waits are bounded poll loops (no
+wall-clock assertions)."""
 import json
 import signal
 import subprocess
@@ -12,6 +13,7 @@ from pathlib import Path
 import pytest
 
 import terrain
+from scenarios import cli
 from scenarios.io import output
 from vehicle.binding import SimulationDiverged
 
@@ -70,7 +72,8 @@ STUDY = ["pressure-study", "--soils", "loam", "--pressures", "7.5", "--no-progre
 
 
 @pytest.mark.parametrize("workers", ["1", "2"])
-def test_ctrl_c_stops_a_study_in_one_line_and_keeps_its_finished_runs(tmp_path, workers):
+def test_ctrl_c_stops_a_study_in_one_line_and_keeps_its_finished_runs(tmp_path, capsys,
+                                                                       workers):
     out = tmp_path / "s"
     proc = start(*STUDY, "--out", str(out), "--workers", workers)
     wait_for(lambda: finished_runs(out) or proc.poll() is not None, "a finished run")
@@ -85,11 +88,11 @@ def test_ctrl_c_stops_a_study_in_one_line_and_keeps_its_finished_runs(tmp_path, 
     for run in kept:
         assert "summary.json" in output.read_manifest(run)["files"]
         json.loads((run / "summary.json").read_text())
-    resumed = subprocess.run([sys.executable, "-m", "scenarios.cli", *STUDY, "--out", str(out),
-                              "--workers", workers, "--resume"], cwd=ROOT, capture_output=True,
-                             text=True, timeout=600)
-    assert resumed.returncode == 0, resumed.stderr
-    assert len(kept) < 2 and f"reused {len(kept)} of 2 run(s)" in resumed.stdout
+    # the resume in this process (the interrupt was the real process's part)
+    capsys.readouterr()
+    assert cli.main([*STUDY, "--out", str(out), "--workers", workers, "--resume"]) == 0, \
+        capsys.readouterr().err
+    assert len(kept) < 2 and f"reused {len(kept)} of 2 run(s)" in capsys.readouterr().out
     # the temporary folders of the runs the interrupt cut off are gone
     assert not [p.name for p in (out / "runs").iterdir() if p.name.startswith(".")]
 
