@@ -375,13 +375,19 @@ def test_field_monte_carlo_needs_a_field_and_the_tow_test(tmp_path, capsys):
 
 
 def test_replay_on_a_one_patch_terrain_is_the_replay_on_the_soil(tmp_path):
+    """The settings of ``tow-test --replay`` from the command line, with ``--soil`` and
+    with ``--terrain`` (scenarios.cli.tow_test), replayed in this process without
+    writing the outputs (other tests write a replay's folder)."""
+    from scenarios.cli.tow_test import settings_from_args
+    from scenarios.replay import read_record, run_replay
     f = tmp_path / "t.toml"
     f.write_text('[[patch]]\nfrom = -100.0\nto = 1000.0\nsoil = "loam"\n')
     record = "scenarios/data/example_record.csv"
-    common = ["tow-test", "--replay", record, "--no-progress"]
-    assert cli.main([*common, "--soil", "loam", "--out", str(tmp_path / "a")]) == 0
-    assert cli.main([*common, "--terrain", str(f), "--out", str(tmp_path / "b")]) == 0
-    a, b = (json.loads((tmp_path / d / "summary.json").read_text()) for d in "ab")
+    common = ["tow-test", "--replay", record, "--no-progress", "--out", str(tmp_path / "o")]
+    parser = cli.build_parser()
+    a, b = (run_replay(settings_from_args(parser.parse_args([*common, *args])),
+                       read_record(record), progress=False).summary
+            for args in (["--soil", "loam"], ["--terrain", str(f)]))
     skip = {"wall_time_s", "real_time_factor", "terrain", "soil", "settings", "provenance"}
     assert {k: v for k, v in a.items() if k not in skip} == \
         {k: v for k, v in b.items() if k not in skip}
