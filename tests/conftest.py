@@ -6,16 +6,34 @@ import vehicle
 
 
 def pytest_collection_modifyitems(items):
-    """Under pytest-xdist (``-n``), the tests of a module that share a module-scoped
-    fixture run on one worker, so that the fixture (often a whole study or a family
-    of tow tests) is computed once, not once per worker."""
+    """Under pytest-xdist (``-n``), the tests that share a module-scoped fixture run on
+    one worker, so that the fixture (often a whole study or a family of tow tests) is
+    computed once, not once per worker.  The group is the module's set of tests joined
+    by their module-scoped fixtures (directly or through one another), so that two
+    unrelated fixtures of one module can run on two workers."""
+    parent = {}
+
+    def root(key):
+        while parent.setdefault(key, key) != key:
+            key = parent[key]
+        return key
+
+    shared = {}
     for item in items:
         info = getattr(item, "_fixtureinfo", None)
         if info is None:
             continue
-        if any(d.scope == "module" for name in item.fixturenames
-               for d in info.name2fixturedefs.get(name, ())):
-            item.add_marker(pytest.mark.xdist_group(item.module.__name__))
+        names = sorted(name for name in item.fixturenames
+                       if any(d.scope == "module" for d in info.name2fixturedefs.get(name, ())))
+        if not names:
+            continue
+        keys = [(item.module.__name__, name) for name in names]
+        for key in keys[1:]:
+            parent[root(key)] = root(keys[0])
+        shared[item] = keys[0]
+    for item, key in shared.items():
+        module, name = root(key)
+        item.add_marker(pytest.mark.xdist_group(f"{module}:{name}"))
 
 
 @pytest.fixture(params=["loam", "sand"])
