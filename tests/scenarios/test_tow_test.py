@@ -436,12 +436,12 @@ def test_heavy_truck_end_figures_close_the_force_balance():
     assert s["final_speed_m_s"] < settings.standstill.settle_speed
 
 
-def test_a_run_that_never_settles_is_invalid_and_says_why():
+def test_a_run_that_never_settles_is_invalid_and_says_why(short_brake):
     """A settled window longer than the time left after the standstill can never
-    be reached: the test is invalid, the reason names the settling."""
-    settings = TowTestSettings(soil=LOAM, inflation=7.5e5, hold_time=60.0, max_time=25.0,
-                               brake=dataclasses.replace(TowTestSettings.brake,
-                                                         start_distance=6.0))
+    be reached: the test is invalid, the reason names the settling (the shorter
+    braking of tests/conftest.py: the standstill comes after about 10 s)."""
+    settings = TowTestSettings(soil=LOAM, inflation=7.5e5, hold_time=60.0, max_time=15.0,
+                               brake=short_brake(MAN_451))
     s = run_tow_test(settings, progress=False).summary
     assert s["valid"] is False and s["stopped"] is False
     assert s["standstill_time_s"] is not None
