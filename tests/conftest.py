@@ -10,7 +10,9 @@ def pytest_collection_modifyitems(items):
     one worker, so that the fixture (often a whole study or a family of tow tests) is
     computed once, not once per worker.  The group is the module's set of tests joined
     by their module-scoped fixtures (directly or through one another), so that two
-    unrelated fixtures of one module can run on two workers."""
+    unrelated fixtures of one module can run on two workers.  The groups are the
+    longest pieces of work: they come first (in their order), so that none starts
+    last while the other workers have run out of tests."""
     parent = {}
 
     def root(key):
@@ -34,6 +36,7 @@ def pytest_collection_modifyitems(items):
     for item, key in shared.items():
         module, name = root(key)
         item.add_marker(pytest.mark.xdist_group(f"{module}:{name}"))
+    items[:] = sorted(items, key=lambda item: item not in shared)     # stable
 
 
 @pytest.fixture(params=["loam", "sand"])
