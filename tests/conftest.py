@@ -3,19 +3,41 @@ import pytest
 
 import terrain
 import vehicle
+from scenarios.manoeuvre import BrakeTruck
 
 
 def pytest_collection_modifyitems(items):
-    """Under pytest-xdist (``-n``), the tests of a module that share a module-scoped
-    fixture run on one worker, so that the fixture (often a whole study or a family
-    of tow tests) is computed once, not once per worker."""
+    """Under pytest-xdist (``-n``), the tests that share a module-scoped fixture run on
+    one worker, so that the fixture (often a whole study or a family of tow tests) is
+    computed once, not once per worker.  The group is the module's set of tests joined
+    by their module-scoped fixtures (directly or through one another), so that two
+    unrelated fixtures of one module can run on two workers.  The groups are the
+    longest pieces of work: they come first (in their order), so that none starts
+    last while the other workers have run out of tests."""
+    parent = {}
+
+    def root(key):
+        while parent.setdefault(key, key) != key:
+            key = parent[key]
+        return key
+
+    shared = {}
     for item in items:
         info = getattr(item, "_fixtureinfo", None)
         if info is None:
             continue
-        if any(d.scope == "module" for name in item.fixturenames
-               for d in info.name2fixturedefs.get(name, ())):
-            item.add_marker(pytest.mark.xdist_group(item.module.__name__))
+        names = sorted(name for name in item.fixturenames
+                       if any(d.scope == "module" for d in info.name2fixturedefs.get(name, ())))
+        if not names:
+            continue
+        keys = [(item.module.__name__, name) for name in names]
+        for key in keys[1:]:
+            parent[root(key)] = root(keys[0])
+        shared[item] = keys[0]
+    for item, key in shared.items():
+        module, name = root(key)
+        item.add_marker(pytest.mark.xdist_group(f"{module}:{name}"))
+    items[:] = sorted(items, key=lambda item: item not in shared)     # stable
 
 
 @pytest.fixture(params=["loam", "sand"])
@@ -28,6 +50,16 @@ def paper_soil(request):
 def tire():
     """The MAN 451's 14.00 R 20."""
     return vehicle.TIRES["14.00 R 20"]
+
+
+@pytest.fixture(scope="session")
+def short_brake():
+    """``short_brake(truck)``: the brake truck of a shorter tow test, for tests about the
+    test's end state (the truck standing with spinning driven wheels, its traction the
+    steady state's at full slip), not about the default procedure: braking starts 3 m
+    after the last axle entered the ruts (default: 15 m of travel) and the braking force
+    rises at 30 kN/s (default 4 kN/s).  The end state is the same, the run shorter."""
+    return lambda truck: BrakeTruck(start_distance=truck.wheelbase + 3.0, force_rate=3.0e4)
 
 
 @pytest.fixture(scope="session")

@@ -3,25 +3,13 @@ are the very files drawn in the run's own process; an error in a figure reaches 
 writer, which then writes nothing; a lost worker's figures are drawn in-process."""
 import os
 import signal
-from dataclasses import replace
 
 import pytest
 
-import terrain
 from scenarios import tow_test
 from scenarios.io import figure_workers, plots
-from scenarios.manoeuvre import BrakeTruck
 
 FIGURES = ("time_history.png", "traction_slip.png")
-
-
-@pytest.fixture(scope="module")
-def short_run():
-    """A 4 s tow test (drive-off only): a real log, cheap."""
-    settings = tow_test.TowTestSettings(soil=terrain.SOILS["loam"], inflation=7.5e5,
-                                        max_time=4.0, soil_name="loam",
-                                        brake=replace(BrakeTruck(), start_distance=5.5))
-    return tow_test.run_tow_test(settings, progress=False)
 
 
 def test_figures_drawn_by_the_workers_are_the_files_drawn_in_process(short_run, tmp_path):

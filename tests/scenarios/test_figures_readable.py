@@ -2,25 +2,13 @@
 brake force the record does not have, the two measured ruts in two styles and the
 legends beside the axes; the replay's errors carry units; the animation is about
 1000 px wide with exaggerated ruts and a time label."""
-from dataclasses import replace
 
 import numpy as np
 import pytest
 from PIL import Image
 
-import terrain
-from scenarios import replay, tow_test
+from scenarios import replay
 from scenarios.io import animation, plots
-from scenarios.manoeuvre import BrakeTruck
-
-
-@pytest.fixture(scope="module")
-def short_run():
-    """A 4 s tow test (drive-off only): a real log, cheap."""
-    settings = tow_test.TowTestSettings(soil=terrain.SOILS["loam"], inflation=7.5e5,
-                                        max_time=4.0, soil_name="loam",
-                                        brake=replace(BrakeTruck(), start_distance=5.5))
-    return tow_test.run_tow_test(settings, progress=False)
 
 
 def drawn_figure(monkeypatch, draw):

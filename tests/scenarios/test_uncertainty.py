@@ -10,7 +10,7 @@ import pytest
 import terrain
 from scenarios import cli, pressure_study as study, uncertainty
 from scenarios.io.calibration_file import apply_values
-from scenarios.io.uncertainty_file import DEFAULT_FILE, Range, Spread, read_spread
+from scenarios.io.uncertainty_file import DEFAULT_FILE, Range, read_spread
 from scenarios.tow_test import TowTestSettings
 from terrain.units import BAR
 from vehicle.spec import DEFAULT_TRUCK, load_truck
