@@ -532,8 +532,9 @@ class TruckModel:
         ti.newton.absoluteTolerance = 1e-8
         # the sparse LU (Eigen) rather than the dense one: the same Newton
         # iterations (end traction equal to 1e-9), and with wheel bodies the
-        # integration of the 4x4 (43 + 44 unknowns) 10-20 % and of the 8x8
-        # (79 + 112) about 25 % faster (benchmarks/tow_test.py; README, "Speed")
+        # integration of the 4x4 (43 + 44 unknowns) about 12 % and of the 8x8
+        # (79 + 112) about 23 % faster (benchmarks/speed_table.py, axles;
+        # benchmarks/exudyn_profile.py --truck man-454; README, "Speed")
         ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
         ss.solution.file.write = False
         ss.solution.sensors.active = False
