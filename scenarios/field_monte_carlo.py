@@ -14,6 +14,8 @@ from __future__ import annotations
 import numpy as np
 
 from scenarios import monte_carlo as mc
+from scenarios.io.provenance import brake_record
+from scenarios.manoeuvre import BrakeTruck
 from scenarios.runtime.executor import make_executor
 from scenarios.tow_test import TowTestSettings
 from terrain.units import BAR
@@ -26,9 +28,11 @@ def sample_maps(terrain_map, samples: int) -> list:
 
 
 def run_field_monte_carlo(terrain_map, pressures, samples: int, truck, executor=None,
-                          progress=None) -> mc.MonteCarloResult:
+                          progress=None, brake: BrakeTruck | None = None) -> mc.MonteCarloResult:
     """Tow tests on ``samples`` field draws at each of ``pressures`` [Pa], plus the
-    deterministic reference (the mean soil under the patches)."""
+    deterministic reference (the mean soil under the patches); ``brake``: the runs'
+    brake truck (default: BrakeTruck())."""
+    brake = brake or BrakeTruck()
     if terrain_map.field is None:
         raise ValueError(f"--terrain: terrain {terrain_map.name!r} has no [random] field; "
                          f"every sample would be the same run")
@@ -43,12 +47,14 @@ def run_field_monte_carlo(terrain_map, pressures, samples: int, truck, executor=
     for i, m in enumerate(sample_maps(terrain_map, N)):
         for p in pressures:
             jobs.append((TowTestSettings(soil=m.reference_soil, inflation=float(p), truck=truck,
-                                         soil_name=f"{name} field {i}", terrain_map=m),
+                                         soil_name=f"{name} field {i}", terrain_map=m,
+                                         brake=brake),
                          f"field sample {i} at {p / BAR:g} bar"))
     mean_map = terrain_map.without_field()
     for p in pressures:
         jobs.append((TowTestSettings(soil=mean_map.reference_soil, inflation=float(p),
-                                     truck=truck, soil_name=name, terrain_map=mean_map),
+                                     truck=truck, soil_name=name, terrain_map=mean_map,
+                                     brake=brake),
                      f"mean soil at {p / BAR:g} bar"))
     rows = mc.run_tow_jobs(jobs, executor or make_executor(), progress)
     columns = {"sample": np.repeat(np.arange(N), P), "pressure_bar": np.tile(pressures / BAR, N)}
@@ -59,7 +65,7 @@ def run_field_monte_carlo(terrain_map, pressures, samples: int, truck, executor=
     f = terrain_map.field
     summary.update({
         "soil": name, "method": "tow-test", "seed": int(terrain_map.seed), "samples": int(N),
-        "truck": truck.name, "slip": "tow test (to standstill)",
+        "truck": truck.name, "slip": "tow test (to standstill)", "brake": brake_record(brake),
         "distribution": {"kind": "random field", "relative_sd": dict(f.spread),
                          "mean_soil": terrain_map.field_soil.name,
                          "correlation_length_m": f.correlation_length,

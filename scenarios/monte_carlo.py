@@ -67,6 +67,8 @@ import numpy as np
 import terrain
 from scenarios.io import output
 from scenarios.io.progress import ProgressBar
+from scenarios.io.provenance import brake_record
+from scenarios.manoeuvre import BrakeTruck
 from scenarios.runtime import interrupt
 from scenarios.runtime.executor import SerialExecutor, make_executor
 from scenarios import tow_test
@@ -376,6 +378,8 @@ class MonteCarloSettings:
     truck: object = None
     soil_name: str = ""
     table: dict | None = field(default=None, repr=False)
+    #: the tow-test runs' brake truck (scenarios.manoeuvre.BrakeTruck; the default's)
+    brake: BrakeTruck = field(default_factory=BrakeTruck)
 
     def __post_init__(self):
         if self.truck is None:
@@ -462,11 +466,13 @@ def run_monte_carlo(settings: MonteCarloSettings, executor=None,
             soil = make_soil(settings.soil, one, name=f"{name} sample {i}")
             for j, p in enumerate(pressures):
                 jobs.append((TowTestSettings(soil=soil, inflation=float(p), truck=settings.truck,
-                                             soil_name=f"{name} sample {i}"),
+                                             soil_name=f"{name} sample {i}",
+                                             brake=settings.brake),
                              f"sample {i} at {p / BAR:g} bar ({_describe(one)})"))
         for j, p in enumerate(pressures):
             jobs.append((TowTestSettings(soil=mean_soil, inflation=float(p), truck=settings.truck,
-                                         soil_name=name), f"mean soil at {p / BAR:g} bar"))
+                                         soil_name=name, brake=settings.brake),
+                         f"mean soil at {p / BAR:g} bar"))
         rows = run_tow_jobs(jobs, executor, progress)
         reasons = [r["reason"] for r in rows[:N * P] if "reason" in r]
         for i in range(N):
@@ -505,6 +511,7 @@ def run_monte_carlo(settings: MonteCarloSettings, executor=None,
     bad = sorted({int(i) for i in columns["sample"][~ok]})
     if settings.method == "tow-test":
         summary["runs_not_stopped"] = int(np.sum(~ok))
+        summary["brake"] = brake_record(settings.brake)
         summary["not_stopped_samples"] = bad
         summary["percentiles_over"] = "tow-test runs that reached the standstill (stopped = 1)"
     else:

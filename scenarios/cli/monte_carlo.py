@@ -10,9 +10,10 @@ import math
 import sys
 
 from scenarios import monte_carlo
-from scenarios.cli.options import (add_calibration_option, add_terrain_option,
-                                   add_truck_options, calibrated_soil, check_workers,
-                                   soil_name_of, truck_from_args)
+from scenarios.cli.options import (add_brake_options, add_calibration_option,
+                                   add_terrain_option, add_truck_options, brake_from_args,
+                                   calibrated_soil, check_workers, soil_name_of,
+                                   truck_from_args)
 from scenarios.field_monte_carlo import run_field_monte_carlo
 from scenarios.io.terrain_file import load_terrain
 from scenarios.monte_carlo import (METHODS, MonteCarloSettings, SampleFailed, parse_spread,
@@ -50,6 +51,7 @@ def add_parser(sub) -> None:
     p.add_argument("--dask", metavar="ADDRESS", help="run on this Dask scheduler instead")
     p.add_argument("--out", required=True, help="output folder (replaced whole)")
     add_truck_options(p)
+    add_brake_options(p)          # the tow-test runs' test procedure
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_calibration_option(p)
     add_terrain_option(p)
@@ -75,7 +77,8 @@ def settings_from_args(args) -> MonteCarloSettings:
     return MonteCarloSettings(soil=soil, pressures=pressures, samples=args.samples,
                               seed=args.seed, method=args.method, spread=spread,
                               samples_file=args.samples_file, truck=truck,
-                              soil_name=soil_name, table=table)
+                              soil_name=soil_name, table=table,
+                              brake=brake_from_args(args, truck))
 
 
 def run_command(args) -> int:
@@ -140,9 +143,10 @@ def run_field_command(args) -> int:
         raise ValueError(f"--pressures = {args.pressures} repeats a pressure")
     terrain_map = load_terrain(args.terrain, args.soil_file)
     executor = make_executor(args.workers, args.dask)
+    brake = brake_from_args(args, truck)
     result = _run(executor, lambda: run_field_monte_carlo(
         terrain_map, pressures, args.samples, truck, executor,
-        progress=False if args.no_progress else None))
+        progress=False if args.no_progress else None, brake=brake))
     if result is None:
         return 3
     write_monte_carlo(result, args.out)

@@ -14,6 +14,7 @@ import terrain
 import vehicle
 from scenarios.io.calibration_file import apply_calibration
 from scenarios.io.terrain_file import load_terrain
+from scenarios.manoeuvre import BrakeTruck
 from terrain.bulldozing import BULLDOZING, DEFAULT_BULLDOZING
 from terrain.models import MODELS, get_model
 from terrain.soft_soil import TIME_DOMAIN_CLOSURES
@@ -176,6 +177,34 @@ def add_study_options(p, reference: str = "the 100 %% reference") -> None:
     p.add_argument("--soil-file", help="TOML file with [soil.NAME] tables in SI units")
     p.add_argument("--pressures", nargs="+", type=float, default=[7.5, 2.5, 1.5],
                    help=f"inflation pressures [bar]; the first is {reference}")
+
+
+def add_brake_options(p) -> None:
+    """``--brake-distance`` and ``--brake-rate``: where the brake truck starts braking
+    and how fast its force rises (scenarios.manoeuvre.BrakeTruck; a test way of one's
+    own, or a shorter test)."""
+    p.add_argument("--brake-distance", type=float,
+                   help=f"travel of the test truck [m] at which the brake truck starts "
+                        f"braking (default {BrakeTruck.start_distance:g})")
+    p.add_argument("--brake-rate", type=float, default=BrakeTruck.force_rate,
+                   help=f"rise rate of the braking force [N/s] (default "
+                        f"{BrakeTruck.force_rate:g})")
+
+
+def brake_from_args(args, truck, start_time=None) -> BrakeTruck:
+    """The brake truck of ``--brake-distance`` / ``--brake-rate`` (and a start time,
+    ``tow-test --brake-start``): the distance at least the wheelbase + 1 m, so that
+    the rear wheels have run in the front ruts before braking; with only a start time
+    no distance."""
+    check = terrain.validation.check_range
+    distance = args.brake_distance
+    if distance is None and start_time is None:
+        distance = BrakeTruck.start_distance
+    if distance is not None:
+        distance = check("--brake-distance", distance, truck.wheelbase + 1.0, 1e4, "m")
+    rate = check("--brake-rate", args.brake_rate, 0.0, 1e8, "N/s", low_open=True)
+    return replace(BrakeTruck(), start_distance=distance, start_time=start_time,
+                   force_rate=rate)
 
 
 def check_workers(args) -> None:

@@ -8,11 +8,11 @@ from __future__ import annotations
 import sys
 
 from scenarios import pressure_study
-from scenarios.cli.options import (add_calibration_option, add_model_option,
-                                   add_spread_options, add_study_options,
+from scenarios.cli.options import (add_brake_options, add_calibration_option,
+                                   add_model_option, add_spread_options, add_study_options,
                                    add_time_domain_closure_option, add_truck_options,
-                                   calibrated, check_workers, command_line, model_from_args,
-                                   study_pressures, truck_from_args)
+                                   brake_from_args, calibrated, check_workers, command_line,
+                                   model_from_args, study_pressures, truck_from_args)
 from scenarios.io import output
 from scenarios.pressure_study import (MEASURED_TOLERANCE, add_percentages, build_cases,
                                       check_measured, read_measured, write_study)
@@ -33,6 +33,7 @@ def add_parser(sub) -> None:
     p.add_argument("--out", required=True, help="output folder")
     add_study_options(p)
     add_truck_options(p)
+    add_brake_options(p)          # the time-domain runs' test procedure
     p.add_argument("--measured", help=f"CSV of measured rows (study columns, method="
                                       f"experiment; U = R + T within "
                                       f"{100 * MEASURED_TOLERANCE:g} %% of U)")
@@ -62,11 +63,12 @@ def run_command(args) -> int:
     spread = _spread(args, soils, truck)
     executor = make_executor(args.workers, args.dask)
     model = model_from_args(args)
+    brake = brake_from_args(args, truck)
     cases = build_cases(soils, pressures, truck,
                         lambda name, soil, p: TowTestSettings(soil=soil, inflation=p * BAR,
                                                               truck=truck, model=model,
                                                               closure=args.closure,
-                                                              soil_name=name))
+                                                              soil_name=name, brake=brake))
     # two studies into one folder take turns (each swaps the whole folder at the end)
     with output.exclusive(args.out, note=lambda text: print(f"softsoil pressure-study: {text}",
                                                             file=sys.stderr)):

@@ -13,22 +13,18 @@ from dataclasses import replace
 import terrain
 from scenarios import tow_test
 from scenarios.io import figure_workers
-from scenarios.cli.options import (add_calibration_option, add_model_option,
-                                   add_terrain_option, add_time_domain_closure_option,
-                                   add_truck_options, apply_terrain_option, calibrated_soil,
+from scenarios.cli.options import (add_brake_options, add_calibration_option,
+                                   add_model_option, add_terrain_option,
+                                   add_time_domain_closure_option, add_truck_options,
+                                   apply_terrain_option, brake_from_args, calibrated_soil,
                                    model_from_args, parse_pressures, soil_name_of,
                                    truck_from_args)
-from scenarios.manoeuvre import BrakeTruck
 from scenarios.replay import read_record, run_replay, write_replay
 from scenarios.tow_test import (END_WINDOW, EXIT_INVALID, TowTestSettings, pressure_text,
                                 run_tow_test, warnings_of, write_tow_test)
 from terrain.soil import resolve_soils
 from vehicle.binding import SimulationDiverged
 from vehicle.model import WHEEL_FORMULATIONS, Integration, step_criterion
-
-#: Default brake-start distance [m] of ``softsoil tow-test``.
-DEFAULT_BRAKE_DISTANCE = BrakeTruck.start_distance
-
 
 def add_parser(sub) -> None:
     """Register ``softsoil tow-test``."""
@@ -41,16 +37,11 @@ def add_parser(sub) -> None:
                         "rear, e.g. 2.5,1.5 (default 7.5)")
     add_truck_options(p)
     p.add_argument("--out", required=True, help="output folder (replaced whole)")
-    p.add_argument("--brake-distance", type=float,
-                   help=f"travel of the test truck [m] at which the brake truck starts "
-                        f"braking (default {DEFAULT_BRAKE_DISTANCE:g}; off with only "
-                        f"--brake-start)")
+    add_brake_options(p)
     p.add_argument("--brake-start", type=float,
                    help="time [s] at which the brake truck starts braking (instead of "
-                        "the distance; with both, the first one reached)")
-    p.add_argument("--brake-rate", type=float, default=BrakeTruck.force_rate,
-                   help=f"rise rate of the braking force [N/s] (default "
-                        f"{BrakeTruck.force_rate:g})")
+                        "the distance, which is then off unless given; with both, the "
+                        "first one reached)")
     p.add_argument("--drive-off-time", type=float, default=TowTestSettings.drive_off_time,
                    help=f"time [s] over which the throttle opens at the start (default "
                         f"{TowTestSettings.drive_off_time:g})")
@@ -93,15 +84,9 @@ def settings_from_args(args) -> TowTestSettings:
     soil = resolve_soils([soil_name], args.soil_file)[soil_name]
     soil, truck = calibrated_soil(args, soil_name, soil, truck)   # --calibration FILE
     max_time = check("--max-time", args.max_time, 0.0, 1e4, "s", low_open=True)
-    distance = args.brake_distance
-    if distance is None and args.brake_start is None:
-        distance = DEFAULT_BRAKE_DISTANCE
-    if distance is not None:
-        # the rear wheels must have run in the front ruts before braking
-        distance = check("--brake-distance", distance, truck.wheelbase + 1.0, 1e4, "m")
     start = None if args.brake_start is None else check("--brake-start", args.brake_start,
                                                         0.0, max_time, "s")
-    rate = check("--brake-rate", args.brake_rate, 0.0, 1e8, "N/s", low_open=True)
+    brake = brake_from_args(args, truck, start)
     if args.drive_off_time > max_time and args.drive_off_time == TowTestSettings.drive_off_time:
         # the default drive-off does not fit: name the flag the user gave
         raise ValueError(f"--max-time = {max_time:g} s is shorter than the drive-off "
@@ -112,7 +97,6 @@ def settings_from_args(args) -> TowTestSettings:
     # the end values are averaged over END_WINDOW seconds of standstill
     hold = check("--hold", args.hold, END_WINDOW, 100.0, "s")
     step = check("--step", args.step, 0.0, 0.1, "s", low_open=True)
-    brake = replace(BrakeTruck(), start_distance=distance, start_time=start, force_rate=rate)
     settings = TowTestSettings(soil=soil, inflation=parse_pressures(args.pressure, truck),
                            truck=truck, brake=brake,
                            integration=replace(Integration(), step=step, wheels=args.wheels),

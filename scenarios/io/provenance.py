@@ -54,6 +54,14 @@ def _fields(obj) -> dict:
     return dataclasses.asdict(obj) if dataclasses.is_dataclass(obj) else obj
 
 
+def brake_record(brake) -> dict:
+    """The brake truck (``scenarios.manoeuvre.BrakeTruck``) as recorded, SI."""
+    return {"start_distance_m": brake.start_distance, "start_time_s": brake.start_time,
+            "force_rate_N_s": brake.force_rate,
+            **{k: v for k, v in _fields(brake).items()
+               if k not in ("start_distance", "start_time", "force_rate")}}
+
+
 def settings_record(settings) -> dict:
     """Every setting of a tow test (``scenarios.tow_test.TowTestSettings``), SI:
     what summary.json records under ``"settings"``."""
@@ -63,11 +71,7 @@ def settings_record(settings) -> dict:
         "closure": settings.closure,
         "time_step_s": settings.integration.step,
         "integration": _fields(settings.integration),
-        "brake": {"start_distance_m": settings.brake.start_distance,
-                  "start_time_s": settings.brake.start_time,
-                  "force_rate_N_s": settings.brake.force_rate,
-                  **{k: v for k, v in _fields(settings.brake).items()
-                     if k not in ("start_distance", "start_time", "force_rate")}},
+        "brake": brake_record(settings.brake),
         "rope": _fields(settings.rope),
         "drive_off_time_s": settings.drive_off_time,
         "hold_time_s": settings.hold_time,

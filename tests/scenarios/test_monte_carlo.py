@@ -123,19 +123,26 @@ def test_each_drawn_sample_is_solve_vehicle_on_its_own_soil(seeded):
                     assert cols[q][row] == pytest.approx(ruts[q], rel=1e-9)
 
 
-def test_zero_spread_tow_test_equals_one_deterministic_run(tmp_path):
+def test_zero_spread_tow_test_equals_one_deterministic_run(tmp_path, short_brake):
+    """With no spread every sample is the deterministic tow test, run with the
+    command's test procedure (a short one: --brake-distance, --brake-rate), which
+    percentiles.json records."""
+    brake = short_brake(MAN_451)
     out = tmp_path / "tow"
     assert run(out, "--method", "tow-test", "--samples", "2", "--pressures", "2.5",
-               "--spread", "k=0", "--workers", "2") == 0
+               "--spread", "k=0", "--workers", "2", "--brake-distance",
+               repr(brake.start_distance), "--brake-rate", repr(brake.force_rate)) == 0
     cols = read_csv(out)
     s = run_tow_test(TowTestSettings(soil=terrain.SOILS["loam"], inflation=2.5e5,
-                                     soil_name="loam"), progress=False).summary
+                                     soil_name="loam", brake=brake), progress=False).summary
     assert len(cols["sample"]) == 2 and np.all(cols["stopped"] == 1.0)
     for q in mc.QUANTITIES:
         np.testing.assert_allclose(cols[q], s[q], rtol=1e-9, atol=0)
     data = json.loads((out / "percentiles.json").read_text())
     assert data["per_pressure"][0]["traction_N"]["deterministic"] == pytest.approx(
         s["traction_N"], rel=1e-9)
+    assert data["brake"]["start_distance_m"] == brake.start_distance
+    assert data["brake"]["force_rate_N_s"] == brake.force_rate
 
 
 def test_samples_file_is_bootstrapped_row_by_row(tmp_path):
@@ -207,6 +214,8 @@ def test_invalid_draws_are_redrawn_and_counted_not_clamped():
     (["--spread", "k=0.1", "--soil", "mud"], ["mud", "valid soils"]),
     (["--spread", "k=0.1", "--workers", "0"], ["--workers", "0", "[1, 1024]"]),
     (["--samples-file", "/no/such.csv"], ["--samples-file", "does not exist"]),
+    (["--spread", "k=0.1", "--method", "tow-test", "--brake-distance", "2"],
+     ["--brake-distance", "2.0 m", "valid range"]),
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, args, words):
     out = tmp_path / "bad"

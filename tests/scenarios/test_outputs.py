@@ -9,6 +9,7 @@ import sys
 from scenarios import cli, fit_soil
 
 from scenarios.io import output
+from vehicle.spec import MAN_451
 
 FIT = ["fit-soil", "--plates", str(fit_soil.EXAMPLE_PLATES), "--shear",
        str(fit_soil.EXAMPLE_SHEAR)]
@@ -113,8 +114,10 @@ def test_two_studies_into_the_same_folder_do_not_clash(tmp_path):
     """Two processes write one study folder at once: both finish, the folder holds one
     whole study and no temporary folder stays."""
     out = tmp_path / "s"
+    # a short test procedure: braking 3 m after the rear axle entered the ruts, at 30 kN/s
     cmd = [sys.executable, "-m", "scenarios.cli", "pressure-study", "--out", str(out),
-           "--soils", "loam", "--pressures", "7.5", "--workers", "1", "--no-progress"]
+           "--soils", "loam", "--pressures", "7.5", "--workers", "1", "--no-progress",
+           "--brake-distance", repr(MAN_451.wheelbase + 3.0), "--brake-rate", "3e4"]
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     procs = [subprocess.Popen(cmd, cwd=root, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                               text=True) for _ in range(2)]

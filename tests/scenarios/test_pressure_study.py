@@ -2,6 +2,7 @@
 same numbers from every executor (serial, all cores, resumed, Dask)."""
 import csv
 import dataclasses
+import json
 import shutil
 
 import numpy as np
@@ -10,6 +11,7 @@ import pytest
 import terrain
 from scenarios import cli, pressure_study as study
 from scenarios.io import output
+from scenarios.manoeuvre import BrakeTruck
 from scenarios.runtime.executor import ProcessExecutor, SerialExecutor
 from scenarios.tow_test import TowTestSettings
 from vehicle.spec import MAN_451
@@ -60,7 +62,6 @@ def test_writes_table_figures_and_statements(default_study):
     for r in rows:
         if r["inflation_bar"] == 7.5:
             assert r["traction_pct"] == r["rolling_resistance_pct"] == 100.0
-    import json
     from scenarios.io import definitions
     run = json.loads((out / "runs" / "loam_7.5bar_time_domain" / "summary.json").read_text())
     assert run["definitions"] == definitions.TOW_TEST
@@ -110,11 +111,20 @@ def test_time_domain_agrees_with_steady_state_within_5_percent(default_study, ke
             assert a == pytest.approx(b, rel=0.05), (soil, key)
 
 
+#: the small studies' brake truck: braking 3 m after the last axle entered the ruts, at
+#: 30 kN/s (the end state of the default test, sooner; tests/conftest.py short_brake)
+BRAKE = BrakeTruck(start_distance=MAN_451.wheelbase + 3.0, force_rate=3.0e4)
+#: the same on the command line (``pressure-study``'s test-procedure options)
+BRAKE_ARGS = ["--brake-distance", repr(BRAKE.start_distance), "--brake-rate",
+              repr(BRAKE.force_rate)]
+
+
 def small_cases():
     soils = {"loam": terrain.SOILS["loam"]}
     return study.build_cases(soils, [7.5, 1.5], MAN_451,
                              lambda n, s, p: TowTestSettings(soil=s, inflation=p * 1e5,
-                                                             truck=MAN_451, soil_name=n))
+                                                             truck=MAN_451, soil_name=n,
+                                                             brake=BRAKE))
 
 
 def _forces(rows):
@@ -214,7 +224,7 @@ def test_resume_with_another_truck_runs_again_and_says_what_it_reused(tmp_path, 
     """The issue's case: --resume with a truck 2 t heavier must not give the old U."""
     out = tmp_path / "s"
     common = ["pressure-study", "--out", str(out), "--soils", "loam", "--pressures", "7.5",
-              "--workers", "1", "--no-progress"]
+              "--workers", "1", "--no-progress", *BRAKE_ARGS]
     assert cli.main(common) == 0
     first = read_rows(out)
     capsys.readouterr()
@@ -234,8 +244,12 @@ def test_a_dask_cluster_with_two_workers_gives_the_same_numbers(serial_rows, tmp
     out = tmp_path / "dask"
     assert cli.main(["pressure-study", "--out", str(out), "--soils", "loam",
                      "--pressures", "7.5", "1.5", "--dask", dask_cluster,
-                     "--no-progress"]) == 0
+                     "--no-progress", *BRAKE_ARGS]) == 0
+    # the same numbers: --brake-distance and --brake-rate reach the time-domain runs
     assert _forces(read_rows(out)) == _forces(serial_rows)
+    run = json.loads((out / "runs" / "loam_7.5bar_time_domain" / "summary.json").read_text())
+    assert run["settings"]["brake"]["start_distance_m"] == BRAKE.start_distance
+    assert run["settings"]["brake"]["force_rate_N_s"] == BRAKE.force_rate
 
 
 def test_measured_values_stand_as_a_third_bar(tmp_path, serial_study):
@@ -247,7 +261,7 @@ def test_measured_values_stand_as_a_third_bar(tmp_path, serial_study):
     shutil.copytree(serial_study[0], out)        # its runs are reused (--resume)
     assert cli.main(["pressure-study", "--out", str(out), "--soils", "loam", "--pressures",
                      "7.5", "1.5", "--measured", str(m), "--workers", "1", "--resume",
-                     "--no-progress"]) == 0
+                     "--no-progress", *BRAKE_ARGS]) == 0
     rows = read_rows(out)
     exp = [r for r in rows if r["method"] == "experiment"]
     assert len(exp) == 2 and exp[1]["traction_pct"] == pytest.approx(125.0)
@@ -259,6 +273,10 @@ def test_measured_values_stand_as_a_third_bar(tmp_path, serial_study):
     (["--soils", "mud"], "soil = 'mud' is unknown"),
     (["--measured", "/nonexistent.csv"], "does not exist"),
     (["--pressures", "2.5", "2.5"], "repeats a pressure"),
+    # braking before the rear axle ran in the front ruts (wheelbase + 1 m)
+    (["--brake-distance", "2"], f"--brake-distance = 2.0 m is outside the valid range "
+                                f"[{MAN_451.wheelbase + 1.0:g}, "),
+    (["--brake-rate", "0"], "--brake-rate = 0.0 N/s is outside the valid range (0, "),
 ])
 def test_bad_input_is_one_line_exit_2(tmp_path, capsys, args, message):
     assert cli.main(["pressure-study", "--out", str(tmp_path / "x"), *args]) == 2

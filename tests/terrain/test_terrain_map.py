@@ -350,9 +350,12 @@ def test_bad_terrain_file_is_one_line_and_exit_2(tmp_path, capsys, text, words):
 
 
 # --------------------------------------------------------------- Monte Carlo
-def test_field_monte_carlo_is_the_same_serial_and_on_dask(tmp_path, dask_cluster):
+def test_field_monte_carlo_is_the_same_serial_and_on_dask(tmp_path, dask_cluster,
+                                                          short_brake):
+    brake = short_brake(MAN_451)            # a shorter test procedure, recorded
     common = ["monte-carlo", "--method", "tow-test", "--terrain", EXAMPLE, "--samples", "2",
-              "--pressures", "7.5", "--no-progress"]
+              "--pressures", "7.5", "--no-progress", "--brake-distance",
+              repr(brake.start_distance), "--brake-rate", repr(brake.force_rate)]
     assert cli.main([*common, "--out", str(tmp_path / "serial"), "--workers", "1"]) == 0
     ref = (tmp_path / "serial" / "samples.csv").read_text()
     assert cli.main([*common, "--out", str(tmp_path / "dask"), "--dask", dask_cluster]) == 0
@@ -362,6 +365,8 @@ def test_field_monte_carlo_is_the_same_serial_and_on_dask(tmp_path, dask_cluster
     assert rows[1][T] != rows[2][T]                      # two fields, two results
     s = json.loads((tmp_path / "serial" / "percentiles.json").read_text())
     assert s["distribution"]["kind"] == "random field" and s["seed"] == 1
+    assert s["brake"]["start_distance_m"] == brake.start_distance
+    assert s["brake"]["force_rate_N_s"] == brake.force_rate
 
 
 def test_field_monte_carlo_needs_a_field_and_the_tow_test(tmp_path, capsys):
