@@ -21,6 +21,8 @@ DPI = 110
 #: lays out every text once more to measure it: about 0.4 s of the time history's
 #: 1.1 s (benchmarks/speed_table.py, ``main``)
 LEFT_IN, BOTTOM_IN, TOP_IN, PAD_IN = 0.8, 0.6, 0.4, 0.12
+#: vertical gap between stacked axes, in axes heights (Matplotlib's ``hspace``)
+HSPACE = 0.1
 _TEXT = TextToPath()
 
 
@@ -46,25 +48,25 @@ def left_margin(axes) -> float:
     """Left margin [in] for ``axes``: their widest y tick label (the formatter's text
     of the locator's ticks, measured, not drawn), the tick and label pads and the
     axis label's line, at least :data:`LEFT_IN`."""
+    size = FontProperties(size=rcParams["ytick.labelsize"]).get_size_in_points()
     widest = 0.0
     for a in axes:
         axis = a.yaxis
         texts = axis.get_major_formatter().format_ticks(list(axis.get_majorticklocs()))
-        widest = max(widest, text_width(texts, FontProperties(
-            size=rcParams["ytick.labelsize"]).get_size_in_points()))
+        widest = max(widest, text_width(texts, size))
     pads = (rcParams["ytick.major.size"] + rcParams["ytick.major.pad"]
             + rcParams["axes.labelpad"]) / 72.0
     label = 1.2 * FontProperties(size=rcParams["axes.labelsize"]).get_size_in_points() / 72.0
     return max(LEFT_IN, widest + pads + label + PAD_IN)
 
 
-def fixed_layout(fig, right: float = PAD_IN, bottom: float = BOTTOM_IN, hspace: float = 0.1):
+def fixed_layout(fig, right: float = PAD_IN, bottom: float = BOTTOM_IN):
     """Place the axes of ``fig`` by fixed margins [in]: left by their tick labels
     (:func:`left_margin`), top :data:`TOP_IN`, ``right`` and ``bottom`` given by the
-    figure's own legends and strips."""
+    figure's own legends and strips; stacked axes :data:`HSPACE` apart."""
     w, h = fig.get_size_inches()
     fig.subplots_adjust(left=left_margin(fig.axes) / w, right=1.0 - right / w,
-                        top=1.0 - TOP_IN / h, bottom=bottom / h, hspace=hspace)
+                        top=1.0 - TOP_IN / h, bottom=bottom / h, hspace=HSPACE)
 
 
 def envelope(t, y, columns: int):
@@ -161,21 +163,22 @@ def time_history(log: dict, path, title: str, measured: dict | None = None,
         labels += [ln.get_label() for ln in a.get_lines()]
         a.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, borderaxespad=0.0)
     ax[0].set_title(title)
-    # the legends right of the axes (1 % of their width off them)
+    # the legends right of the axes, 1 % of the axes' width off them (1.5 % of the
+    # figure's width covers that gap)
     right = legend_width(labels, 8) + 0.015 * fig.get_figwidth() + PAD_IN
     strip = terrain_report.add_soil_strip(fig, ax, log)
     fixed_layout(fig, right, BOTTOM_IN if strip is None else
-                 strip_bottom(fig.get_figheight(), strip, len(ax), 0.1), hspace=0.1)
+                 strip_bottom(fig.get_figheight(), strip, len(ax)))
     fig.savefig(path, dpi=DPI)
     return fig
 
 
-def strip_bottom(height: float, strip, rows: int, hspace: float) -> float:
+def strip_bottom(height: float, strip, rows: int) -> float:
     """Bottom margin [in] of a figure of ``rows`` axes, ``height`` [in] tall, whose
     last axis carries a strip below it reaching ``strip`` of its height
     (terrain_report.add_soil_strip): B = strip h_a + BOTTOM_IN with
-    h_a = (height - TOP_IN - B) / (rows + (rows - 1) hspace), solved for B."""
-    c = strip / (rows + (rows - 1) * hspace)
+    h_a = (height - TOP_IN - B) / (rows + (rows - 1) HSPACE), solved for B."""
+    c = strip / (rows + (rows - 1) * HSPACE)
     return (c * (height - TOP_IN) + BOTTOM_IN) / (1.0 + c)
 
 
