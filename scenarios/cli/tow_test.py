@@ -12,13 +12,13 @@ from dataclasses import replace
 
 import terrain
 from scenarios import tow_test
-from scenarios.io import figure_workers
 from scenarios.cli.options import (add_brake_options, add_calibration_option,
                                    add_model_option, add_terrain_option,
                                    add_time_domain_closure_option, add_truck_options,
                                    apply_terrain_option, brake_from_args, calibrated_soil,
                                    model_from_args, parse_pressures, soil_name_of,
                                    truck_from_args)
+from scenarios.io import figure_workers
 from scenarios.replay import read_record, run_replay, write_replay
 from scenarios.tow_test import (END_WINDOW, EXIT_INVALID, TowTestSettings, pressure_text,
                                 run_tow_test, warnings_of, write_tow_test)

@@ -216,6 +216,9 @@ def test_invalid_draws_are_redrawn_and_counted_not_clamped():
     (["--samples-file", "/no/such.csv"], ["--samples-file", "does not exist"]),
     (["--spread", "k=0.1", "--method", "tow-test", "--brake-distance", "2"],
      ["--brake-distance", "2.0 m", "valid range"]),
+    # the steady state has no braking: the options would be ignored
+    (["--spread", "k=0.1", "--brake-distance", "8"], ["--brake-distance", "--method tow-test"]),
+    (["--spread", "k=0.1", "--brake-rate", "3e4"], ["--brake-rate", "--method tow-test"]),
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, args, words):
     out = tmp_path / "bad"
