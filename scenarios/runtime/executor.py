@@ -123,8 +123,13 @@ class ProcessExecutor:
 
 def stop_pool(pool: ProcessPoolExecutor) -> None:
     """Cancel the queued runs and end the pool's workers now (SIGTERM, then SIGKILL
-    after 5 s), without waiting for the runs in flight."""
+    after 5 s), without waiting for the runs in flight; then wait (up to 5 s) for
+    the pool's manager thread, which closes the pool's pipes once its workers are
+    gone.  Left running, it could close them while the interpreter's exit wakes it
+    (concurrent.futures' exit hook), which printed a traceback ("Bad file
+    descriptor") after the one-line Ctrl-C message."""
     processes = list(getattr(pool, "_processes", {}).values())
+    manager = getattr(pool, "_executor_manager_thread", None)
     pool.shutdown(wait=False, cancel_futures=True)
     for proc in processes:
         if proc.is_alive():
@@ -135,6 +140,8 @@ def stop_pool(pool: ProcessPoolExecutor) -> None:
         if proc.is_alive():
             proc.kill()
             proc.join(1.0)
+    if manager is not None and manager is not threading.current_thread():
+        manager.join(5.0)
 
 
 class DaskExecutor:

@@ -4,10 +4,13 @@ end when their parent is killed.  Each interrupted run is a real subprocess (a
 resume after it runs in this process); the waits are bounded poll loops (no
 wall-clock assertions)."""
 import json
+import os
 import signal
 import subprocess
 import sys
+import threading
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -15,6 +18,7 @@ import pytest
 import terrain
 from scenarios import cli
 from scenarios.io import output
+from scenarios.runtime.executor import stop_pool, worker_init
 from vehicle.binding import SimulationDiverged
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -152,3 +156,23 @@ def test_pool_workers_end_when_their_parent_is_killed(tmp_path):
     proc.kill()
     proc.communicate(timeout=PATIENCE)
     wait_for(lambda: not any(alive(w) for w in workers), "the workers to end")
+
+
+def _sleep(seconds):
+    time.sleep(seconds)
+    return seconds
+
+
+def test_a_stopped_pool_leaves_no_thread_that_could_print_at_exit():
+    """Ctrl-C of a study on two workers once printed a traceback after its one line: the
+    pool's manager thread, still closing its pipes, raced the interpreter's exit hook
+    ("Bad file descriptor").  After stop_pool no thread of the pool is left running."""
+    before = set(threading.enumerate())
+    pool = ProcessPoolExecutor(max_workers=2, initializer=worker_init, initargs=(os.getpid(),))
+    futures = [pool.submit(_sleep, 30.0) for _ in range(3)]
+    wait_for(lambda: all(p.is_alive() for p in pool._processes.values()) and
+             len(pool._processes) == 2, "two workers")
+    stop_pool(pool)
+    left = [t for t in threading.enumerate() if t not in before and t.is_alive()]
+    assert left == [], left
+    assert all(f.cancelled() or f.done() for f in futures)
