@@ -1,9 +1,56 @@
-"""Shared fixtures: the paper's soils and the MAN 451's tire."""
+"""Shared fixtures (the paper's soils, the MAN 451's tire, the short brake, a Dask
+cluster), the grouping of the tests for pytest-xdist, and the compiled kernels'
+disk cache filled once before the workers start."""
+import sys
+import time
+from pathlib import Path
+
 import pytest
 
 import terrain
 import vehicle
+from scenarios import tow_test
 from scenarios.manoeuvre import BrakeTruck
+from vehicle.model import Integration
+
+
+def pytest_configure(config):
+    """Under pytest-xdist (``-n``) with a cold numba cache (a fresh clone), compile
+    the kernels here, once, before the workers start.  Otherwise every worker, every
+    pool or Dask worker it starts and every command-line subprocess compiles the same
+    kernels at the same time (about 15 s of a core each; on 2 cores the cold suite
+    took about 200 CPU-s more than a warm one)."""
+    if hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", None):
+        return
+    if kernels_cached():
+        return
+    start = time.perf_counter()
+    compile_kernels()
+    sys.stderr.write(f"compiled the numba kernels into their disk cache once for every "
+                     f"worker: {time.perf_counter() - start:.1f} s\n")
+
+
+def kernels_cached() -> bool:
+    """True when the contact kernel's cache index is newer than every source file of
+    terrain/ and of vehicle/wheel_kernel.py (numba rejects an index older than its
+    source and compiles again)."""
+    root = Path(terrain.__file__).parent
+    index = list((root / "__pycache__").glob("contact_kernel.evaluate_all-*.nbi"))
+    if not index:
+        return False
+    sources = [*root.rglob("*.py"), Path(vehicle.__file__).parent / "wheel_kernel.py"]
+    return min(p.stat().st_mtime for p in index) >= max(p.stat().st_mtime for p in sources)
+
+
+def compile_kernels() -> None:
+    """Compile every kernel the tests use: two tow tests of 0.05 s (the steady
+    reference, the contact's evaluate and commit, both wheel formulations' readers)."""
+    for wheels in ("bodies", "spin"):
+        settings = tow_test.TowTestSettings(soil=terrain.SOILS["loam"], inflation=7.5e5,
+                                            max_time=0.05, drive_off_time=0.05, hold_time=0.0,
+                                            soil_name="loam",
+                                            integration=Integration(wheels=wheels))
+        tow_test.run_tow_test(settings, progress=False)
 
 
 def pytest_collection_modifyitems(items):
