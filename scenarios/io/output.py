@@ -381,8 +381,9 @@ def write_csv(path: Path, columns: dict) -> None:
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(names)
-        for row in zip(*arrays):
-            w.writerow([repr(float(v)) for v in row])
+        # Python floats: csv writes each as repr() does (the shortest text that reads
+        # back to the same float)
+        w.writerows(np.column_stack(arrays).tolist() if arrays else [])
 
 
 def _jsonable(value):
