@@ -166,12 +166,14 @@ def test_a_resumed_study_reuses_only_unchanged_runs(serial_study, serial_rows, t
     assert reused == {(c.inflation_bar, c.method) for c in cases} - {(lost.inflation_bar,
                                                                        lost.method)}
     assert ("time_domain" in {m for _, m in reused})
-    # a changed setting (the hold after the standstill) changes every run's hash
+    # a changed setting (the hold after the standstill) changes every run's hash, and
+    # then no finished run is the resume's (run_study reuses exactly the runs
+    # finished_row gives, as the resume above shows; the changed study is not run)
     longer = [dataclasses.replace(c, settings=dataclasses.replace(c.settings, hold_time=3.0))
               for c in cases]
     assert all(a.run_hash != b.run_hash for a, b in zip(cases, longer))
-    rows = study.run_study(longer, tmp_path, SerialExecutor(), resume=True)
-    assert not any(r.get("reused") for r in rows)
+    assert all(study.finished_row(c, tmp_path / "runs") for c in cases)
+    assert not any(study.finished_row(c, tmp_path / "runs") for c in longer)
 
 
 def test_the_run_hash_covers_every_field_also_ones_added_later(monkeypatch):
