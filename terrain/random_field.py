@@ -43,6 +43,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from terrain.jit import kernel
 from terrain.soil import LIMITS, PARAMETERS   # PARAMETERS: the field arrays' column order
 from terrain.validation import check_range
 
@@ -51,6 +52,17 @@ from terrain.validation import check_range
 BOUNDED = {name: LIMITS[name][:2] for name in ("n", "phi")}
 #: Largest relative standard deviation of a parameter.
 MAX_SPREAD = 1.0
+
+
+@kernel
+def ar1_recursion(z, e, rho, q):
+    """Z_i = rho Z_(i-1) + q e_i for i = 1 .. len - 1 along the first axis of ``z``
+    (filled in place; ``z[0]`` given), over each track and parameter: the AR(1)
+    recursion of the module docstring, q = sqrt(1 - rho^2)."""
+    for i in range(1, z.shape[0]):
+        for a in range(z.shape[1]):
+            for b in range(z.shape[2]):
+                z[i, a, b] = rho * z[i - 1, a, b] + q * e[i, a, b]
 
 
 def to_gaussian(name: str, values):
@@ -174,14 +186,12 @@ class FieldSpec:
         e_f = innovations(fwd, max(cells_forward, 1))
         z_f = np.empty_like(e_f)
         z_f[0] = e_f[0]
-        for i in range(1, len(e_f)):
-            z_f[i] = rho * z_f[i - 1] + q * e_f[i]
+        ar1_recursion(z_f, e_f, rho, q)
         e_b = innovations(bwd, cells_backward)
-        z_b = np.empty_like(e_b)
-        prev = z_f[0]
-        for i in range(cells_backward):                 # cells -1, -2, ...
-            prev = z_b[i] = rho * prev + q * e_b[i]
-        z = np.concatenate([z_b[::-1], z_f[:cells_forward]], axis=0)
+        z_b = np.empty((cells_backward + 1, *e_f.shape[1:]))
+        z_b[0] = z_f[0]
+        ar1_recursion(z_b, np.concatenate([e_f[:1], e_b]), rho, q)   # cells -1, -2, ...
+        z = np.concatenate([z_b[:0:-1], z_f[:cells_forward]], axis=0)
         return np.transpose(z, (1, 0, 2))
 
     def values(self, z: np.ndarray) -> dict:
