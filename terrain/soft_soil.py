@@ -212,18 +212,36 @@ class SoftSoilContact:
         w = self.wheels[wheel]
         if w.soil is soil:
             return
-        k = soil.modulus(w.B)
         w.soil = soil
-        w.k, w.n, w.c, w.tan_phi, w.K = k, soil.n, soil.c, math.tan(soil.phi), soil.K
-        w.a = 0.5 * soil.n + 1.0
-        w.gamma_a = math.gamma(w.a)
-        w.A_fresh = 2.0 / (soil.n + 2.0) * w.B * k
-        w.k0, w.Au = soil.reload_base, soil.reload_slope
-        w.multipass, w.phi = soil.multipass, soil.phi
-        w.extra = extended_terms.soil_constants(soil.c, soil.phi, soil.gamma,
-                                                soil.slip_sinkage) \
-            if self.terrain.options.any else None
+        self._set_soil_constants(w, soil.modulus(w.B), soil.n, soil.c, soil.phi, soil.K,
+                                 soil.gamma, soil.reload_base, soil.reload_slope,
+                                 soil.slip_sinkage, soil.multipass)
         self._params[wheel] = _kernel_row(self._kernel, w)
+
+    def set_wheel_values(self, wheel: int, k, n, c, phi, K, gamma, reload_base,
+                         reload_slope, slip_sinkage, multipass) -> None:
+        """As :meth:`set_wheel_soil`, from the soil's parameters themselves (k: the
+        modulus at the tire's width [N/m^(2+n)]; SI), e.g. soils averaged over a
+        contact (terrain.varying_soil), without building a Soil for them."""
+        w = self.wheels[wheel]
+        w.soil = None
+        self._set_soil_constants(w, k, n, c, phi, K, gamma, reload_base, reload_slope,
+                                 slip_sinkage, multipass)
+        kernel, row = self._kernel, self._params[wheel]
+        row[kernel.K_MOD:kernel.AU + 1] = _soil_columns(w)     # the wheel's own columns stay
+        row[kernel.X_C:] = _extra_columns(w)
+
+    def _set_soil_constants(self, w, k, n, c, phi, K, gamma, reload_base, reload_slope,
+                            slip_sinkage, multipass) -> None:
+        """The per-wheel constants of the contact law from the soil's parameters."""
+        w.k, w.n, w.c, w.tan_phi, w.K = k, n, c, math.tan(phi), K
+        w.a = 0.5 * n + 1.0
+        w.gamma_a = math.gamma(w.a)
+        w.A_fresh = 2.0 / (n + 2.0) * w.B * k
+        w.k0, w.Au = reload_base, reload_slope
+        w.multipass, w.phi = multipass, phi
+        w.extra = extended_terms.soil_constants(c, phi, gamma, slip_sinkage) \
+            if self.terrain.options.any else None
 
     # -- queries --------------------------------------------------------------
     def lanes(self) -> list[tuple[int, int | None]]:
@@ -347,15 +365,25 @@ class SoftSoilContact:
 def _kernel_row(kernel, w: _Wheel) -> list:
     """The wheel's row of the compiled kernel's parameter array
     (terrain.contact_kernel, columns in its order)."""
+    row = [w.D, w.R0, w.B, w.cz, w.dz_damping, w.roll_unit, w.roll_beta, *_soil_columns(w),
+           -1.0 if w.reads is None else w.reads, w.passes_before,
+           1.0 if w.line_load else 0.0, *_extra_columns(w)]
+    assert len(row) == kernel.PARAMETERS
+    return row
+
+
+def _soil_columns(w: _Wheel) -> list:
+    """The row's soil columns K_MOD ... AU (terrain.contact_kernel)."""
+    return [w.k, w.n, w.c, w.tan_phi, w.K, w.a, w.gamma_a, w.A_fresh, w.k0, w.Au]
+
+
+def _extra_columns(w: _Wheel) -> list:
+    """The row's columns X_C ... X_MULTIPASS (terrain.contact_kernel): the extended
+    model's soil constants (zeros in the paper model), phi and Saarilahti's a."""
     sc = w.extra
     extra = [sc.c, sc.gamma, sc.passive, sc.wall_friction,
              sc.slip_sinkage] if sc is not None else [0.0] * 5
-    row = [w.D, w.R0, w.B, w.cz, w.dz_damping, w.roll_unit, w.roll_beta, w.k, w.n, w.c,
-           w.tan_phi, w.K, w.a, w.gamma_a, w.A_fresh, w.k0, w.Au,
-           -1.0 if w.reads is None else w.reads, w.passes_before,
-           1.0 if w.line_load else 0.0, *extra, w.phi, w.multipass]
-    assert len(row) == kernel.PARAMETERS
-    return row
+    return [*extra, w.phi, w.multipass]
 
 
 def _pass_numbers(lanes: list[tuple[int, int | None]]) -> list[int]:

@@ -269,20 +269,24 @@ class TrackSoil:
     def over(self, a: float, b: float) -> Soil:
         """The soil averaged over [a, b] [m] (module docstring): the segment's own
         Soil when [a, b] lies in one segment, else a :class:`MixedSoil`."""
+        soil, q = self.over_values(a, b)
+        if soil is not None:
+            return soil
+        return MixedSoil(**dict(zip(BLENDED, q)), name="mixed",
+                         source="soils averaged over the contact")
+
+    def over_values(self, a: float, b: float):
+        """(the segment's Soil, None) when [a, b] [m] lies in one segment, else (None,
+        the :data:`BLENDED` parameters averaged over [a, b], a list): :meth:`over`
+        without building a Soil, for the per-step contact."""
         i, j = self.segment(a), self.segment(b)
         if i == j or not b > a:
-            return self.soil(i)
-        ia, ib = self._integral(i, a), self._integral(j, b)
+            return self.soil(i), None
+        # (prefix integral at b - prefix integral at a) / (b - a), per parameter
+        da, db = a - self.edges[i], b - self.edges[j]
         inv = 1.0 / (b - a)
-        q = [(hi - lo) * inv for lo, hi in zip(ia, ib)]
-        return MixedSoil(k=q[0], n=q[1], c=q[2], phi=q[3], K=q[4], gamma=q[5],
-                         reload_base=q[6], reload_slope=q[7], slip_sinkage=q[8],
-                         multipass=q[9],
-                         name="mixed", source="soils averaged over the contact")
-
-    def _integral(self, i: int, x: float):
-        e = self.edges[i]
-        return [s + v * (x - e) for s, v in zip(self._prefix[i], self._rows[i])]
+        return None, [((sb + vb * db) - (sa + va * da)) * inv for sa, va, sb, vb
+                      in zip(self._prefix[i], self._rows[i], self._prefix[j], self._rows[j])]
 
     def at(self, x) -> dict:
         """Point values (arrays) of the :data:`BLENDED` parameters and the patch index

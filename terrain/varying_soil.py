@@ -93,7 +93,11 @@ class VaryingSoilContact(SoftSoilContact):
         """Set each wheel's soil from the map over its contact, then SoftSoilContact's law."""
         for i in range(len(self.wheels)):
             L = self.contact_window(i, x[i], height[i])
-            self.set_wheel_soil(i, self.tracks[i].over(x[i], x[i] + L))
+            soil, q = self.tracks[i].over_values(x[i], x[i] + L)
+            if soil is not None:
+                self.set_wheel_soil(i, soil)
+            else:
+                self.set_wheel_values(i, *q)
         return super().evaluate(x, height, vertical_velocity, forward_velocity, spin_rate)
 
     def start_soil(self, wheel: int):
