@@ -424,15 +424,19 @@ def _summary(s, grid, pressures, go_cells, known, counts, classes_solved, timing
     }
 
 
-def map_figure(folder: Path, s: MapSettings, summary: dict) -> None:
+def map_figure(folder: Path, s: MapSettings, summary: dict):
     """``map.png``: soil, slope, best pressure, the traction and gradeability at the
     lowest pressure, go at the lowest and the highest, and the go probability, on
-    the raster's coordinates (decimated to at most 800 cells a side)."""
+    the raster's coordinates (decimated to at most 800 cells a side), each
+    colorbar beside its panel.  Placed by fixed margins from the fonts' metrics
+    (:mod:`scenarios.io.panel_layout`) and drawn once, by ``savefig``; returns the
+    figure, whose artists can be read back."""
     import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from matplotlib.colors import BoundaryNorm, ListedColormap
+    from matplotlib.figure import Figure
     from matplotlib.patches import Patch
+
+    from scenarios.io.panel_layout import colorbar_beside, panels, place_panels, suptitle
 
     soil, extent = rasters.read_decimated(s.soils_path or s.params_path)
     traction, _ = rasters.read_decimated(str(folder / "traction.tif"))
@@ -440,12 +444,13 @@ def map_figure(folder: Path, s: MapSettings, summary: dict) -> None:
     go, _ = rasters.read_decimated(str(folder / "go.tif"))
     best, _ = rasters.read_decimated(str(folder / "best_pressure.tif"))
     go = np.where(go == GO_NODATA, np.nan, go)
-    fig, axes = plt.subplots(2, 4, figsize=(20, 9), constrained_layout=True)
+    fig = Figure(figsize=(20, 9), dpi=90)
+    axes = panels(fig, 2, 4)
     ax = axes.flat
     show = dict(extent=extent, origin="upper", interpolation="nearest")
     if s.soils_path:
         values = sorted(int(k) for k in summary["cells_per_class"])
-        cmap = plt.get_cmap("tab10", max(len(values), 1))
+        cmap = matplotlib.colormaps["tab10"].resampled(max(len(values), 1))
         index = np.searchsorted(values, np.nan_to_num(soil[0], nan=-1))
         img = np.where(np.isfinite(soil[0]), index, np.nan)
         ax[0].imshow(img, cmap=cmap, vmin=-0.5, vmax=len(values) - 0.5, **show)
@@ -454,19 +459,19 @@ def map_figure(folder: Path, s: MapSettings, summary: dict) -> None:
         ax[0].set_title("soil classes")
     else:
         bands = list(rasters.open_raster(s.params_path, "--soil-params").descriptions)
-        fig.colorbar(ax[0].imshow(soil[bands.index("c")] / 1e3, cmap="copper", **show), ax=ax[0],
-                     label="cohesion c [kPa]")
+        colorbar_beside(fig, ax[0], ax[0].imshow(soil[bands.index("c")] / 1e3, cmap="copper",
+                                                 **show), "cohesion c [kPa]")
         ax[0].set_title("soil: cohesion")
     if s.dem_path:
         slope, _ = rasters.read_decimated(str(folder / "slope.tif"))
-        fig.colorbar(ax[1].imshow(slope[0], cmap="magma_r", **show), ax=ax[1],
-                     label="slope [deg]")
+        colorbar_beside(fig, ax[1], ax[1].imshow(slope[0], cmap="magma_r", **show),
+                        "slope [deg]")
         ax[1].set_title("slope (steepest ascent)")
     else:
         ax[1].text(0.5, 0.5, "no DEM: flat ground", ha="center", transform=ax[1].transAxes)
         ax[1].set_title("slope")
     pressures = s.pressures_bar
-    pcmap = plt.get_cmap("viridis", len(pressures))
+    pcmap = matplotlib.colormaps["viridis"].resampled(len(pressures))
     order = sorted(pressures)
     ax[2].imshow(np.searchsorted(order, best[0]).astype(float) + np.where(
         np.isfinite(best[0]), 0.0, np.nan), cmap=pcmap, vmin=-0.5,
@@ -475,11 +480,11 @@ def map_figure(folder: Path, s: MapSettings, summary: dict) -> None:
                           for i, p in enumerate(order)], loc="lower left", fontsize=8)
     ax[2].set_title("best inflation pressure (largest traction)")
     j = int(np.argmin(pressures))
-    fig.colorbar(ax[3].imshow(traction[j] / 1e3, cmap="YlGn", **show), ax=ax[3],
-                 label="traction T [kN]")
+    colorbar_beside(fig, ax[3], ax[3].imshow(traction[j] / 1e3, cmap="YlGn", **show),
+                    "traction T [kN]")
     ax[3].set_title(f"traction on flat ground at {pressures[j]:g} bar")
-    fig.colorbar(ax[4].imshow(grade[j], cmap="YlGnBu", **show), ax=ax[4],
-                 label="gradeability [deg]")
+    colorbar_beside(fig, ax[4], ax[4].imshow(grade[j], cmap="YlGnBu", **show),
+                    "gradeability [deg]")
     ax[4].set_title(f"gradeability at {pressures[j]:g} bar")
     gcmap = ListedColormap(["#c0392b", "#27ae60"])
     for a, j in ((ax[5], int(np.argmin(pressures))), (ax[6], int(np.argmax(pressures)))):
@@ -491,8 +496,8 @@ def map_figure(folder: Path, s: MapSettings, summary: dict) -> None:
     if s.samples:
         prob, _ = rasters.read_decimated(str(folder / "go_probability.tif"))
         j = int(np.argmin(pressures))
-        fig.colorbar(ax[7].imshow(prob[j], cmap="RdYlGn", vmin=0, vmax=1, **show), ax=ax[7],
-                     label="go probability [-]")
+        colorbar_beside(fig, ax[7], ax[7].imshow(prob[j], cmap="RdYlGn", vmin=0, vmax=1,
+                                                 **show), "go probability [-]")
         ax[7].set_title(f"go probability at {pressures[j]:g} bar ({s.samples} soils per class)")
     else:
         ax[7].text(0.5, 0.5, "no --samples: no go probability", ha="center",
@@ -501,6 +506,7 @@ def map_figure(folder: Path, s: MapSettings, summary: dict) -> None:
         a.set_xlabel("easting [m]")
         a.set_ylabel("northing [m]")
         a.ticklabel_format(useOffset=False, style="plain")
-    fig.suptitle(f"softsoil mobility map: {s.truck.name}, {model_label(s.model)} model")
+    suptitle(fig, f"softsoil mobility map: {s.truck.name}, {model_label(s.model)} model")
+    place_panels(fig, list(axes.flat))
     fig.savefig(folder / "map.png", dpi=90)
-    plt.close(fig)
+    return fig
