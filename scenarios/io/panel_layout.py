@@ -53,30 +53,36 @@ def place_panels(fig, axes) -> None:
     Every panel gets the same room left of it for the widest y tick label and
     the axis label (:func:`scenarios.io.plots.left_margin`); a column with a
     colorbar gets room right of it for the colorbar, its widest tick label and
-    its label (the same measure), one without a pad; above each row the title
-    (``TOP_IN``), below it the x tick labels and label (``BOTTOM_IN``), above all
-    the line of the figure's title, if it has one (:func:`suptitle`).  The
-    ticks depend on the panels' sizes, so the margins are measured again on the
-    placed panels, and the panels placed again while a margin grew (at most
-    three times; in practice once)."""
+    its label (the same measure), one without a pad; a title wider than its
+    panel (centred on it) gets the half of its excess on either side.  Above
+    each row the title (``TOP_IN``), below it the x tick labels and label
+    (``BOTTOM_IN``), above all the line of the figure's title, if it has one
+    (:func:`suptitle`).  The ticks depend on the panels' sizes, so the margins
+    are measured again on the placed panels, and the panels placed again while
+    a margin grew (at most four times; in practice twice)."""
     w, h = fig.get_size_inches()
     rows, cols = axes[0].get_subplotspec().get_gridspec().get_geometry()
     cells = [(a.get_subplotspec().rowspan.start, a.get_subplotspec().colspan.start)
              for a in axes]
+    columns = [[i for i, (_, c) in enumerate(cells) if c == col] for col in range(cols)]
     bars = _colorbars(axes)
     title = 1.2 * FontProperties(size=rcParams["figure.titlesize"]).get_size_in_points() / 72
     top = (PAD_IN + title if fig.get_suptitle() else 0.0) + TOP_IN
     height = (h - top - BOTTOM_IN - (rows - 1) * (TOP_IN + BOTTOM_IN)) / rows
-    left = right = 0.0
-    for _ in range(3):
-        need_left = left_margin(axes)
-        need_right = (CBAR_GAP_IN + CBAR_WIDTH_IN + left_margin(list(bars.values()))
-                      if bars else PAD_IN)
-        if need_left <= left and need_right <= right:
+    size = FontProperties(size=rcParams["axes.titlesize"]).get_size_in_points()
+    titles = [text_width([a.get_title()], size) for a in axes]
+    left, rights, width = 0.0, [0.0] * cols, w / cols
+    for _ in range(4):
+        bar_room = (CBAR_GAP_IN + CBAR_WIDTH_IN + left_margin(list(bars.values()))
+                    if bars else 0.0)
+        excess = [max(0.5 * (titles[i] - width) for i in column) + PAD_IN for column in columns]
+        need_left = max(left_margin(axes), *excess)
+        need_rights = [max(e, bar_room if any(axes[i] in bars for i in column) else PAD_IN)
+                       for e, column in zip(excess, columns)]
+        if need_left <= left and all(n <= r for n, r in zip(need_rights, rights)):
             break
-        left, right = max(left, need_left), max(right, need_right)
-        rights = [right if any(a in bars for a, (_, c) in zip(axes, cells) if c == col)
-                  else PAD_IN for col in range(cols)]
+        left = max(left, need_left)
+        rights = [max(r, n) for r, n in zip(rights, need_rights)]
         width = (w - cols * left - sum(rights)) / cols
         for a, (r, c) in zip(axes, cells):
             x0 = c * (left + width) + sum(rights[:c]) + left

@@ -11,8 +11,13 @@ import pytest
 import rasterio  # noqa: E402  (the test extra: a missing rasterio is a failure)
 from rasterio.transform import from_origin  # noqa: E402
 
+from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
+from matplotlib.text import Text  # noqa: E402
+from matplotlib.transforms import Bbox  # noqa: E402
+
 import terrain  # noqa: E402
-from scenarios import cli  # noqa: E402
+
+from scenarios import cli, mobility_map  # noqa: E402
 from scenarios.pressure_study import steady_row  # noqa: E402
 from scenarios.tow_test import TowTestSettings  # noqa: E402
 from vehicle.spec import MAN_451  # noqa: E402
@@ -172,21 +177,118 @@ def test_a_parameter_raster_of_loam_gives_the_class_rasters_traction(tmp_path, l
     assert read(out / "go.tif")[0][0, 0, 0] == 255
 
 
-def test_go_probability_is_seeded_and_the_same_serial_or_on_dask(tmp_path, loam_inputs,
-                                                                  dask_cluster):
+@pytest.fixture(scope="module")
+def sampled_map(tmp_path_factory, loam_inputs):
+    """The loam inputs' map of a clay with a spread, --samples 20, serial: its folder,
+    its arguments and the figure its map.png was drawn from."""
+    d = tmp_path_factory.mktemp("sampled")
     _, soils, dem, _ = loam_inputs
-    table = tmp_path / "table.toml"
+    table = d / "table.toml"
     table.write_text('[class.1]\nsoil = "clayey_soil"\nspread = {k = 0.3, c = 0.3}\n')
     args = ["--soils", soils, "--soil-table", str(table), "--dem", dem, "--pressures", "2.5",
             "--samples", "20", "--seed", "3"]
-    assert run([*args, "--workers", "1", "--out", str(tmp_path / "serial")]) == 0
+    figures = []
+
+    def recorded(*a, **kw):
+        figures.append(draw(*a, **kw))
+        return figures[-1]
+
+    draw = mobility_map.map_figure
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(mobility_map, "map_figure", recorded)
+        assert run([*args, "--workers", "1", "--out", str(d / "serial")]) == 0
+    (figure,) = figures
+    return d / "serial", args, figure
+
+
+def test_go_probability_is_seeded_and_the_same_serial_or_on_dask(tmp_path, sampled_map,
+                                                                  dask_cluster):
+    serial, args, _ = sampled_map
     assert run([*args, "--dask", dask_cluster, "--out", str(tmp_path / "dask")]) == 0
-    p, q = (read(tmp_path / f / "go_probability.tif")[0] for f in ("serial", "dask"))
+    p, q = (read(f / "go_probability.tif")[0] for f in (serial, tmp_path / "dask"))
     assert np.array_equal(p, q)
     assert np.all((p >= 0) & (p <= 1)) and np.allclose(p * 20, np.round(p * 20))
     # flat ground: the fraction of drawn soils with T > 0, the same in every cell
     assert np.all(p == p[0, 0, 0])
-    assert read(tmp_path / "serial" / "go.tif")[0][0, 0, 0] == 1     # the mean clay goes
+    assert read(serial / "go.tif")[0][0, 0, 0] == 1     # the mean clay goes
+
+
+# -- map.png: every text inside the figure, no two panels overlapping --------------
+
+def panel_boxes(fig):
+    """Each panel's box in pixels: the axes with its title, axis labels, tick labels,
+    legend and texts, and its colorbar with its ticks and label (the figure's
+    layout as drawn, measured with an Agg renderer at the figure's dpi), checking
+    on the way that each colorbar stands beside its panel; and the suptitle's box."""
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    boxes = []
+    for ax in fig.axes:
+        if ax.get_subplotspec() is None:          # a colorbar's axes: with its panel
+            continue
+        parts = [ax.get_tightbbox(renderer)]
+        for im in ax.images:
+            if im.colorbar is not None:
+                cax = im.colorbar.ax
+                panel, bar = ax.get_window_extent(renderer), cax.get_window_extent(renderer)
+                # beside its panel: right of it, as high as it
+                assert panel.x1 <= bar.x0 <= panel.x1 + 20
+                assert bar.y0 == pytest.approx(panel.y0, abs=1) and \
+                    bar.y1 == pytest.approx(panel.y1, abs=1)
+                parts.append(cax.get_tightbbox(renderer))
+        boxes.append(Bbox.union(parts))
+    (title,) = [t for t in fig.get_children()
+                if isinstance(t, Text) and t.get_text() == fig.get_suptitle()]
+    return boxes, title.get_window_extent(renderer)
+
+
+def assert_readable(fig):
+    """Every panel's box, and the suptitle, lies inside the figure; no two overlap."""
+    boxes, title = panel_boxes(fig)
+    width, height = fig.get_size_inches() * fig.dpi
+    assert len(boxes) == 8
+    for box in boxes + [title]:
+        assert box.x0 >= 0 and box.y0 >= 0 and box.x1 <= width and box.y1 <= height, box
+    for i, a in enumerate(boxes + [title]):
+        for b in boxes[:i]:
+            overlap = min(a.x1, b.x1) - max(a.x0, b.x0), min(a.y1, b.y1) - max(a.y0, b.y0)
+            assert min(overlap) <= 0, (a, b)
+
+
+def test_the_map_figure_of_a_class_map_with_dem_and_samples_is_readable(sampled_map):
+    folder, _, fig = sampled_map
+    assert fig.axes[7].get_title().startswith("go probability at 2.5 bar")
+    assert len([a for a in fig.axes if a.get_subplotspec() is None]) == 4   # colorbars
+    assert_readable(fig)
+
+
+def test_the_map_figure_on_utm_coordinates_is_readable(tmp_path):
+    """A 60 x 80 parameter raster of 10 m cells at 500000 E, 5400000 N (7-digit
+    northings on the y axes) with its outputs written here (the figure, not the
+    vehicle, is tested): every panel readable, the cohesion's colorbar beside it."""
+    rows, cols, origin = 60, 80, (500000.0, 5400000.0)
+    y, x = np.mgrid[0:rows, 0:cols]
+    wave = 1.0 + 0.5 * np.sin(x / 9.0) * np.cos(y / 7.0)
+    loam = terrain.SOILS["loam"]
+    params = write_tif(tmp_path / "params.tif",
+                       np.array([loam.k * wave, np.full((rows, cols), loam.n), loam.c * wave,
+                                 np.full((rows, cols), math.degrees(loam.phi)),
+                                 np.full((rows, cols), loam.K)]),
+                       descriptions=list(mobility_map.PARAMETER_BANDS), origin=origin)
+    pressures = (1.5, 2.5, 7.5)
+    labels = [f"{p:g} bar" for p in pressures]
+    band = np.array([wave * 1e4 / p for p in pressures])
+    for name, data in (("traction.tif", band), ("gradeability.tif", band / 1e3),
+                       ("slope.tif", 8.0 * wave - 3.0),
+                       ("best_pressure.tif", np.where(wave > 1.0, 1.5, 2.5))):
+        write_tif(tmp_path / name, data, origin=origin)
+    write_tif(tmp_path / "go.tif", (band > 8e3).astype(np.uint8), nodata=255, origin=origin)
+    settings = mobility_map.MapSettings(truck=MAN_451, pressures_bar=pressures,
+                                        params_path=params, dem_path="a DEM")
+    summary = {"go_fraction": {lab: 0.5 for lab in labels}}
+    fig = mobility_map.map_figure(tmp_path, settings, summary)
+    assert (tmp_path / "map.png").exists()
+    assert any(t.get_text() == "5400000" for t in fig.axes[0].get_yticklabels())
+    assert_readable(fig)
 
 
 # -- bad inputs: one line, exit 2, nothing written ---------------------------------
