@@ -32,9 +32,13 @@ def panels(fig, rows: int, cols: int):
 
 
 def colorbar_beside(fig, ax, mappable, label: str):
-    """A colorbar of ``mappable`` in an axes of its own, placed beside ``ax`` by
-    :func:`place_panels`; returns it."""
-    return fig.colorbar(mappable, cax=fig.add_axes((0.0, 0.0, 0.01, 0.01)), label=label)
+    """A colorbar of ``mappable`` in an axes of its own beside ``ax`` (placed again
+    by :func:`place_panels`: its ticks, as many as its height holds, are measured
+    at about their final height); returns it."""
+    p = ax.get_position()
+    cax = fig.add_axes((p.x1 + CBAR_GAP_IN / fig.get_figwidth(), p.y0,
+                        CBAR_WIDTH_IN / fig.get_figwidth(), p.height))
+    return fig.colorbar(mappable, cax=cax, label=label)
 
 
 def suptitle(fig, text: str) -> None:
@@ -54,12 +58,13 @@ def place_panels(fig, axes) -> None:
     the axis label (:func:`scenarios.io.plots.left_margin`); a column with a
     colorbar gets room right of it for the colorbar, its widest tick label and
     its label (the same measure), one without a pad; a title wider than its
-    panel (centred on it) gets the half of its excess on either side.  Above
-    each row the title (``TOP_IN``), below it the x tick labels and label
-    (``BOTTOM_IN``), above all the line of the figure's title, if it has one
-    (:func:`suptitle`).  The ticks depend on the panels' sizes, so the margins
-    are measured again on the placed panels, and the panels placed again while
-    a margin grew (at most four times; in practice twice)."""
+    panel (centred on it) gets half its excess on either side
+    (:func:`column_widths`).  Above each row the title (``TOP_IN``), below it the
+    x tick labels and label (``BOTTOM_IN``), above all the line of the figure's
+    title, if it has one (:func:`suptitle`).  The ticks depend on the panels'
+    sizes, so the margins are measured again on the placed panels, and the
+    panels placed again while a margin grew (at most three times; in practice
+    once)."""
     w, h = fig.get_size_inches()
     rows, cols = axes[0].get_subplotspec().get_gridspec().get_geometry()
     cells = [(a.get_subplotspec().rowspan.start, a.get_subplotspec().colspan.start)
@@ -70,22 +75,21 @@ def place_panels(fig, axes) -> None:
     top = (PAD_IN + title if fig.get_suptitle() else 0.0) + TOP_IN
     height = (h - top - BOTTOM_IN - (rows - 1) * (TOP_IN + BOTTOM_IN)) / rows
     size = FontProperties(size=rcParams["axes.titlesize"]).get_size_in_points()
-    titles = [text_width([a.get_title()], size) for a in axes]
-    left, rights, width = 0.0, [0.0] * cols, w / cols
-    for _ in range(4):
-        bar_room = (CBAR_GAP_IN + CBAR_WIDTH_IN + left_margin(list(bars.values()))
+    titles = [max(text_width([axes[i].get_title()], size) for i in column)
+              for column in columns]
+    left = bar_room = 0.0
+    for _ in range(3):
+        need_left = left_margin(axes)
+        need_bar = (CBAR_GAP_IN + CBAR_WIDTH_IN + left_margin(list(bars.values()))
                     if bars else 0.0)
-        excess = [max(0.5 * (titles[i] - width) for i in column) + PAD_IN for column in columns]
-        need_left = max(left_margin(axes), *excess)
-        need_rights = [max(e, bar_room if any(axes[i] in bars for i in column) else PAD_IN)
-                       for e, column in zip(excess, columns)]
-        if need_left <= left and all(n <= r for n, r in zip(need_rights, rights)):
+        if need_left <= left and need_bar <= bar_room:
             break
-        left = max(left, need_left)
-        rights = [max(r, n) for r, n in zip(rights, need_rights)]
-        width = (w - cols * left - sum(rights)) / cols
+        left, bar_room = max(left, need_left), max(bar_room, need_bar)
+        base = [bar_room if any(axes[i] in bars for i in column) else PAD_IN
+                for column in columns]
+        width, lefts, rights = column_widths(w, left, base, titles)
         for a, (r, c) in zip(axes, cells):
-            x0 = c * (left + width) + sum(rights[:c]) + left
+            x0 = sum(lefts[:c + 1]) + sum(rights[:c]) + c * width
             y0 = h - top - (r + 1) * height - r * (TOP_IN + BOTTOM_IN)
             a.set_position((x0 / w, y0 / h, width / w, height / h))
             a.apply_aspect()          # the image's equal aspect: its box inside the cell
@@ -94,6 +98,28 @@ def place_panels(fig, axes) -> None:
                 bars[a].set_position((p.x1 + CBAR_GAP_IN / w, p.y0, CBAR_WIDTH_IN / w,
                                       p.height))
             fit_xticks(a, w)
+
+
+def column_widths(fig_width: float, left: float, right: list, titles: list):
+    """The panels' width and each column's room left and right of it [in] in a
+    figure ``fig_width`` wide: at least ``left`` and ``right[c]``, and for a
+    column whose title (``titles[c]`` wide) is wider than the panel, half the
+    excess and a pad either side.  The panels' width w = (W - sum of the rooms)
+    / columns and the excess (t - w) / 2 depend on each other: a fixed point,
+    found by iteration, which contracts while the excess sets at most one room
+    of each column (the y tick labels' room, left, is wider than a title's
+    excess; a room the excess sets changes by half the width's change)."""
+    cols = len(right)
+    width = fig_width / cols - left - max(right)
+    for _ in range(60):
+        excess = [0.5 * (t - width) + PAD_IN for t in titles]
+        lefts = [max(left, e) for e in excess]
+        rights = [max(r, e) for r, e in zip(right, excess)]
+        new = (fig_width - sum(lefts) - sum(rights)) / cols
+        if abs(new - width) < 1e-9:
+            break
+        width = new
+    return width, lefts, rights
 
 
 def fit_xticks(ax, fig_width: float) -> None:
