@@ -36,7 +36,10 @@ After both: 1.5 s for the same block, 0.62 s of it the closure's root solve of
 the front wheel and 0.19 s its Janosi shear; per pressure 4 front-axle
 iterations on flat ground, 1 rear-axle solve, about 5 front-axle solves for the
 gradeability.  Beside the blocks each run pays a few seconds for starting the
-workers and loading numba's cached kernels, and about 8 s for map.png.
+workers and loading numba's cached kernels, and for map.png about 2.7 s (a
+fixed layout, scenarios.io.panel_layout, drawn once; about 5.9 s with the
+constrained layout of before, which drew it twice: medians of 5 interleaved
+runs of the tests' 4 x 5 class map, load 2 to 3).
 
 Measured on the shared 2-core machine (other users' load 4 to 8), the old code
 (b5ed7bd) and the new interleaved, whole process:
