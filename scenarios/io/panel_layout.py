@@ -6,8 +6,8 @@ The margins come from the fonts' metrics of the texts that fill them (the widest
 tick label, measured, not drawn, as :func:`scenarios.io.plots.left_margin` does
 for the time histories): no layout engine runs and the figure is drawn once, by
 ``savefig``.  Matplotlib's constrained layout, which this replaces for the
-mobility map, measures every tick label and draws the figure twice: about 4 s of
-a small map's 4.2 s.
+mobility map, measures every tick label and draws the figure twice: the map's
+figure took about 5.9 s with it and takes 2.7 s without (benchmarks/mobility_map.py).
 """
 from __future__ import annotations
 
