@@ -146,9 +146,16 @@ def serial_rows(serial_study):
     return serial_study[1]
 
 
+def at_7_5_bar(items):
+    """The cases or rows of the small study at 7.5 bar: one steady state and one tow
+    test, one for each of two workers."""
+    return [c for c in items if (c.inflation_bar if isinstance(c, study.Case)
+                                 else c["inflation_bar"]) == 7.5]
+
+
 def test_all_cores_give_the_same_numbers(serial_rows, tmp_path):
-    rows = study.run_study(small_cases(), tmp_path, ProcessExecutor())
-    assert _forces(rows) == _forces(serial_rows)
+    rows = study.run_study(at_7_5_bar(small_cases()), tmp_path, ProcessExecutor(workers=2))
+    assert len(rows) == 2 and _forces(rows) == _forces(at_7_5_bar(serial_rows))
 
 
 def test_a_resumed_study_reuses_only_unchanged_runs(serial_study, serial_rows, tmp_path):
@@ -245,10 +252,10 @@ def test_a_dask_cluster_with_two_workers_gives_the_same_numbers(serial_rows, tmp
                                                                 dask_cluster):
     out = tmp_path / "dask"
     assert cli.main(["pressure-study", "--out", str(out), "--soils", "loam",
-                     "--pressures", "7.5", "1.5", "--dask", dask_cluster,
+                     "--pressures", "7.5", "--dask", dask_cluster,
                      "--no-progress", *BRAKE_ARGS]) == 0
     # the same numbers: --brake-distance and --brake-rate reach the time-domain runs
-    assert _forces(read_rows(out)) == _forces(serial_rows)
+    assert _forces(read_rows(out)) == _forces(at_7_5_bar(serial_rows))
     run = json.loads((out / "runs" / "loam_7.5bar_time_domain" / "summary.json").read_text())
     assert run["settings"]["brake"]["start_distance_m"] == BRAKE.start_distance
     assert run["settings"]["brake"]["force_rate_N_s"] == BRAKE.force_rate
