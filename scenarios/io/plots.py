@@ -1,6 +1,8 @@
 """Figures of a tow test: time history, and traction against slip."""
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 from matplotlib import rcParams
 from matplotlib.font_manager import FontProperties
@@ -9,6 +11,7 @@ from matplotlib.font_manager import FontProperties
 # every command that draws
 from matplotlib.figure import Figure
 from matplotlib.textpath import TextToPath
+from matplotlib.ticker import AutoLocator
 
 from scenarios.io import terrain_report
 
@@ -23,15 +26,52 @@ DPI = 110
 LEFT_IN, BOTTOM_IN, TOP_IN, PAD_IN = 0.8, 0.6, 0.4, 0.12
 #: vertical gap between stacked axes, in axes heights (Matplotlib's ``hspace``)
 HSPACE = 0.1
+#: zlib level of the PNG files: 1 instead of Pillow's 6 encodes the time history in
+#: about two thirds of the time for a file about a fifth larger (benchmarks/figures.py)
+PNG_COMPRESS_LEVEL = 1
 _TEXT = TextToPath()
+
+
+@lru_cache(maxsize=4096)
+def _one_text_width(text: str, fontsize: float) -> float:
+    """Width [pt] of ``text`` at ``fontsize`` [pt] (the same tick labels, legend
+    labels and fonts come back in every figure of a process: measured once)."""
+    prop = FontProperties(size=fontsize)
+    return _TEXT.get_text_width_height_descent(text, prop, ismath=False)[0]
 
 
 def text_width(texts, fontsize: float) -> float:
     """Width [in] of the widest of ``texts`` at ``fontsize`` [pt], from the font's
     metrics (nothing is drawn); 0 for none."""
-    prop = FontProperties(size=fontsize)
-    return max((_TEXT.get_text_width_height_descent(t, prop, ismath=False)[0]
-                for t in texts), default=0.0) / 72.0
+    return max((_one_text_width(t, fontsize) for t in texts), default=0.0) / 72.0
+
+
+class InViewLocator(AutoLocator):
+    """Matplotlib's default tick locator, without the ticks outside the view.
+
+    The default locator also returns the nice values just beyond both ends of the
+    view; Matplotlib makes a tick object (five artists) for each of them and draws
+    none: a third of the ticks of these figures.  The formatter's offset and order
+    of magnitude look only at the ticks in the view, so the labels drawn are the
+    same."""
+
+    def __call__(self):
+        lo, hi = sorted(self.axis.get_view_interval())
+        locs = super().__call__()
+        tol = 1e-10 * (hi - lo)       # Matplotlib's own tolerance at the view's ends
+        return locs[(locs >= lo - tol) & (locs <= hi + tol)]
+
+
+def ticks_in_view(axes) -> None:
+    """Give both axes of each of ``axes`` an :class:`InViewLocator`."""
+    for a in axes:
+        a.xaxis.set_major_locator(InViewLocator())
+        a.yaxis.set_major_locator(InViewLocator())
+
+
+def save(fig, path) -> None:
+    """Write ``fig`` as a PNG at :data:`DPI` and :data:`PNG_COMPRESS_LEVEL`."""
+    fig.savefig(path, dpi=DPI, pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
 
 
 def legend_width(labels, fontsize: float) -> float:
@@ -119,6 +159,7 @@ def time_history(log: dict, path, title: str, measured: dict | None = None,
     t = log["time"]
     fig = Figure(figsize=(11.5, 12))
     ax = fig.subplots(5, 1, sharex=True)
+    ticks_in_view(ax)
     width = _columns(fig, ax[0])
 
     def line(i, y, **kw):
@@ -162,14 +203,16 @@ def time_history(log: dict, path, title: str, measured: dict | None = None,
         a.grid(True, alpha=0.3)
         labels += [ln.get_label() for ln in a.get_lines()]
         a.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, borderaxespad=0.0)
-    ax[0].set_title(title)
+    # y given: the title stands at the axes' top, as Matplotlib's automatic position
+    # puts it above axes without top ticks, without measuring both axes once more
+    ax[0].set_title(title, y=1.0)
     # the legends right of the axes, 1 % of the axes' width off them (1.5 % of the
     # figure's width covers that gap)
     right = legend_width(labels, 8) + 0.015 * fig.get_figwidth() + PAD_IN
     strip = terrain_report.add_soil_strip(fig, ax, log)
     fixed_layout(fig, right, BOTTOM_IN if strip is None else
                  strip_bottom(fig.get_figheight(), strip, len(ax)))
-    fig.savefig(path, dpi=DPI)
+    save(fig, path)
     return fig
 
 
@@ -201,6 +244,7 @@ def traction_slip(slip, traction, steady_slip, steady_traction, path, title: str
     rolling = slip_s < 1.0
     fig = Figure(figsize=(7.5, 5.2))
     ax = fig.subplots()
+    ticks_in_view([ax])
     notes = []
     ax.plot(slip_s[rolling], T_s[rolling], "k-", lw=2,
             label="steady state, vehicle: s < 1, rear wheels rolling")
@@ -228,7 +272,7 @@ def traction_slip(slip, traction, steady_slip, steady_traction, path, title: str
     ax.set_xlim(0, 1.05)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8, loc="lower right")
-    ax.set_title(title, fontsize=10)
+    ax.set_title(title, fontsize=10, y=1.0)      # y: as in time_history
     fixed_layout(fig)
-    fig.savefig(path, dpi=DPI)
+    save(fig, path)
     return {"points": int(np.size(slip)), "notes": notes, "figure": fig}
