@@ -1,10 +1,13 @@
 """Figures of a tow test: time history, and traction against slip."""
 from __future__ import annotations
 
+import threading
 from functools import lru_cache
 
+import matplotlib
 import numpy as np
 from matplotlib import rcParams
+from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg
 from matplotlib.font_manager import FontProperties
 # matplotlib's Figure and its Agg canvas, not pyplot: the figures are files, and
 # pyplot's import, backend selection and figure manager cost start-up time of
@@ -13,7 +16,7 @@ from matplotlib.figure import Figure
 from matplotlib.textpath import TextToPath
 from matplotlib.ticker import AutoLocator
 
-from scenarios.io import terrain_report
+from scenarios.io import png, terrain_report
 
 KN = 1e-3
 #: resolution of the PNG figures [dots per inch]
@@ -26,9 +29,6 @@ DPI = 110
 LEFT_IN, BOTTOM_IN, TOP_IN, PAD_IN = 0.8, 0.6, 0.4, 0.12
 #: vertical gap between stacked axes, in axes heights (Matplotlib's ``hspace``)
 HSPACE = 0.1
-#: zlib level of the PNG files: 1 instead of Pillow's 6 encodes the time history in
-#: about two thirds of the time for a file about a fifth larger (benchmarks/figures.py)
-PNG_COMPRESS_LEVEL = 1
 _TEXT = TextToPath()
 
 
@@ -69,9 +69,33 @@ def ticks_in_view(axes) -> None:
         a.yaxis.set_major_locator(InViewLocator())
 
 
+class KeptRendererCanvas(FigureCanvasAgg):
+    """Matplotlib's Agg canvas drawing into one renderer per thread, size and DPI,
+    kept for the process.  Matplotlib caches the measured extent of a text per
+    renderer; with a new renderer for each figure it measures the same tick labels,
+    legend labels and axis labels of every figure again (a fifth of the drawing of
+    the text).  A figure's pixels are those of its last draw only until the next
+    figure of its size is drawn in its thread."""
+
+    _kept = {}
+
+    def get_renderer(self):
+        w, h = self.figure.bbox.size
+        key = (threading.get_ident(), w, h, self.figure.dpi)
+        if key not in self._kept:
+            self._kept[key] = RendererAgg(w, h, self.figure.dpi)
+        self.renderer = self._kept[key]
+        return self.renderer
+
+
 def save(fig, path) -> None:
-    """Write ``fig`` as a PNG at :data:`DPI` and :data:`PNG_COMPRESS_LEVEL`."""
-    fig.savefig(path, dpi=DPI, pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
+    """Draw ``fig`` at :data:`DPI` (its DPI from now on) and write it as a PNG
+    (scenarios.io.png)."""
+    fig.set_dpi(DPI)
+    canvas = KeptRendererCanvas(fig)
+    canvas.draw()
+    png.write_png(path, canvas.buffer_rgba(), DPI,
+                  f"Matplotlib version {matplotlib.__version__}, https://matplotlib.org/")
 
 
 def legend_width(labels, fontsize: float) -> float:
