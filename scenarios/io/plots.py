@@ -73,18 +73,19 @@ class KeptRendererCanvas(FigureCanvasAgg):
     """Matplotlib's Agg canvas drawing into one renderer per thread, size and DPI,
     kept for the process.  Matplotlib caches the measured extent of a text per
     renderer; with a new renderer for each figure it measures the same tick labels,
-    legend labels and axis labels of every figure again (a fifth of the drawing of
-    the text).  A figure's pixels are those of its last draw only until the next
+    legend labels and axis labels of every figure again (about a fifth of the time
+    the text takes).  A figure's pixels are those of its last draw only until the next
     figure of its size is drawn in its thread."""
 
-    _kept = {}
+    _thread = threading.local()       # a thread's renderers end with it
 
     def get_renderer(self):
         w, h = self.figure.bbox.size
-        key = (threading.get_ident(), w, h, self.figure.dpi)
-        if key not in self._kept:
-            self._kept[key] = RendererAgg(w, h, self.figure.dpi)
-        self.renderer = self._kept[key]
+        kept = self._thread.__dict__.setdefault("renderers", {})
+        key = (w, h, self.figure.dpi)
+        if key not in kept:
+            kept[key] = RendererAgg(w, h, self.figure.dpi)
+        self.renderer = kept[key]
         return self.renderer
 
 

@@ -5,8 +5,7 @@ background).  Matplotlib saves it through Pillow, whose PNG encoder tries five
 row filters on every row before it compresses; for a figure's large flat areas
 the unfiltered rows compress about as well (the PNG specification, W3C 2003,
 sec. 9: filter type 0, "None"), so this writes them as they are, as RGB when every
-pixel is opaque: the time history in about a third of Pillow's time at zlib
-level 1 (benchmarks/figures.py).
+pixel is opaque (:data:`COMPRESS_LEVEL`).
 """
 from __future__ import annotations
 
@@ -15,8 +14,9 @@ import zlib
 
 import numpy as np
 
-#: zlib level of the image data: 1 compresses a figure about three times as fast as
-#: Pillow's default 6, for a file about a sixth larger (benchmarks/figures.py)
+#: zlib level of the image data: at 1 the time history is written in about a third
+#: of the time of Pillow's encoder at its default level 6, as a file about a sixth
+#: larger (``benchmarks/figures.py --encoders``)
 COMPRESS_LEVEL = 1
 _SIGNATURE = b"\x89PNG\r\n\x1a\n"
 _METRES_PER_INCH = 0.0254

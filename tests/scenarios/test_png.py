@@ -3,6 +3,7 @@ the file read back by Pillow holds the very pixels and the resolution given, and
 figure saved through the kept renderer has the pixels Matplotlib's own savefig
 gives it, also right after another figure of its size."""
 import io
+import threading
 
 import numpy as np
 import pytest
@@ -60,3 +61,13 @@ def test_save_draws_the_pixels_of_matplotlibs_savefig(tmp_path):
         assert mine.size == theirs.size == (330, 220)
         assert np.array_equal(np.asarray(mine.convert("RGB")),
                               np.asarray(theirs.convert("RGB")))
+
+
+def test_a_figure_saved_in_another_thread_is_the_same_file(tmp_path):
+    """A thread draws into renderers of its own (plots.KeptRendererCanvas): the file
+    it writes of a figure is the one the main thread wrote of it."""
+    plots.save(figure("red"), tmp_path / "main.png")
+    worker = threading.Thread(target=plots.save, args=(figure("red"), tmp_path / "thread.png"))
+    worker.start()
+    worker.join()
+    assert (tmp_path / "thread.png").read_bytes() == (tmp_path / "main.png").read_bytes()
