@@ -39,9 +39,11 @@ def png_bytes(rgba, dpi: float, software: str = "") -> bytes:
     height, width = pixels.shape[:2]
     opaque = bool((pixels[..., 3] == 255).all())
     channels, colour_type = (3, 2) if opaque else (4, 6)
-    # each row: its filter type (0, none), then its pixels
-    rows = np.zeros((height, 1 + width * channels), np.uint8)
-    rows[:, 1:] = pixels[..., :channels].reshape(height, width * channels)
+    # each row: its filter type (0, none), then its pixels, copied in one pass
+    # through a view of the rows' pixel part
+    rows = np.empty((height, 1 + width * channels), np.uint8)
+    rows[:, 0] = 0
+    rows[:, 1:].reshape(height, width, channels)[...] = pixels[..., :channels]
     per_metre = round(dpi / _METRES_PER_INCH)
     header = struct.pack(">IIBBBBB", width, height, 8, colour_type, 0, 0, 0)
     text = b"Software\x00" + software.encode("latin-1", "replace") if software else b""
