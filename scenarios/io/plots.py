@@ -1,16 +1,22 @@
 """Figures of a tow test: time history, and traction against slip."""
 from __future__ import annotations
 
+import threading
+from functools import lru_cache
+
+import matplotlib
 import numpy as np
 from matplotlib import rcParams
+from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg
 from matplotlib.font_manager import FontProperties
 # matplotlib's Figure and its Agg canvas, not pyplot: the figures are files, and
 # pyplot's import, backend selection and figure manager cost start-up time of
 # every command that draws
 from matplotlib.figure import Figure
 from matplotlib.textpath import TextToPath
+from matplotlib.ticker import AutoLocator
 
-from scenarios.io import terrain_report
+from scenarios.io import png, terrain_report
 
 KN = 1e-3
 #: resolution of the PNG figures [dots per inch]
@@ -26,12 +32,71 @@ HSPACE = 0.1
 _TEXT = TextToPath()
 
 
+@lru_cache(maxsize=4096)
+def _one_text_width(text: str, fontsize: float) -> float:
+    """Width [pt] of ``text`` at ``fontsize`` [pt] (the same tick labels, legend
+    labels and fonts come back in every figure of a process: measured once)."""
+    prop = FontProperties(size=fontsize)
+    return _TEXT.get_text_width_height_descent(text, prop, ismath=False)[0]
+
+
 def text_width(texts, fontsize: float) -> float:
     """Width [in] of the widest of ``texts`` at ``fontsize`` [pt], from the font's
     metrics (nothing is drawn); 0 for none."""
-    prop = FontProperties(size=fontsize)
-    return max((_TEXT.get_text_width_height_descent(t, prop, ismath=False)[0]
-                for t in texts), default=0.0) / 72.0
+    return max((_one_text_width(t, fontsize) for t in texts), default=0.0) / 72.0
+
+
+class InViewLocator(AutoLocator):
+    """Matplotlib's default tick locator, without the ticks outside the view.
+
+    The default locator also returns the nice values just beyond both ends of the
+    view; Matplotlib makes a tick object (five artists) for each of them and draws
+    none: a third of the ticks of these figures.  The formatter's offset and order
+    of magnitude look only at the ticks in the view, so the labels drawn are the
+    same."""
+
+    def __call__(self):
+        lo, hi = sorted(self.axis.get_view_interval())
+        locs = super().__call__()
+        tol = 1e-10 * (hi - lo)       # Matplotlib's own tolerance at the view's ends
+        return locs[(locs >= lo - tol) & (locs <= hi + tol)]
+
+
+def ticks_in_view(axes) -> None:
+    """Give both axes of each of ``axes`` an :class:`InViewLocator`."""
+    for a in axes:
+        a.xaxis.set_major_locator(InViewLocator())
+        a.yaxis.set_major_locator(InViewLocator())
+
+
+class KeptRendererCanvas(FigureCanvasAgg):
+    """Matplotlib's Agg canvas drawing into one renderer per thread, size and DPI,
+    kept for the process.  Matplotlib caches the measured extent of a text per
+    renderer; with a new renderer for each figure it measures the same tick labels,
+    legend labels and axis labels of every figure again (about a fifth of the time
+    the text takes).  A figure's pixels are those of its last draw only until the next
+    figure of its size is drawn in its thread."""
+
+    _thread = threading.local()       # a thread's renderers end with it
+
+    def get_renderer(self):
+        w, h = self.figure.bbox.size
+        kept = self._thread.__dict__.setdefault("renderers", {})
+        key = (w, h, self.figure.dpi)
+        if key not in kept:
+            kept[key] = RendererAgg(w, h, self.figure.dpi)
+        self.renderer = kept[key]
+        return self.renderer
+
+
+def save(fig, path) -> None:
+    """Draw ``fig`` at :data:`DPI` (its DPI from now on) and write it as a PNG
+    (scenarios.io.png)."""
+    fig.set_dpi(DPI)
+    canvas = KeptRendererCanvas(fig)
+    canvas.draw()
+    png.write_png(path, canvas.buffer_rgba(), DPI,
+                  f"Matplotlib version {matplotlib.__version__}, https://matplotlib.org/")
 
 
 def legend_width(labels, fontsize: float) -> float:
@@ -119,6 +184,7 @@ def time_history(log: dict, path, title: str, measured: dict | None = None,
     t = log["time"]
     fig = Figure(figsize=(11.5, 12))
     ax = fig.subplots(5, 1, sharex=True)
+    ticks_in_view(ax)
     width = _columns(fig, ax[0])
 
     def line(i, y, **kw):
@@ -162,14 +228,16 @@ def time_history(log: dict, path, title: str, measured: dict | None = None,
         a.grid(True, alpha=0.3)
         labels += [ln.get_label() for ln in a.get_lines()]
         a.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, borderaxespad=0.0)
-    ax[0].set_title(title)
+    # y given: the title stands at the axes' top, as Matplotlib's automatic position
+    # puts it above axes without top ticks, without measuring both axes once more
+    ax[0].set_title(title, y=1.0)
     # the legends right of the axes, 1 % of the axes' width off them (1.5 % of the
     # figure's width covers that gap)
     right = legend_width(labels, 8) + 0.015 * fig.get_figwidth() + PAD_IN
     strip = terrain_report.add_soil_strip(fig, ax, log)
     fixed_layout(fig, right, BOTTOM_IN if strip is None else
                  strip_bottom(fig.get_figheight(), strip, len(ax)))
-    fig.savefig(path, dpi=DPI)
+    save(fig, path)
     return fig
 
 
@@ -201,6 +269,7 @@ def traction_slip(slip, traction, steady_slip, steady_traction, path, title: str
     rolling = slip_s < 1.0
     fig = Figure(figsize=(7.5, 5.2))
     ax = fig.subplots()
+    ticks_in_view([ax])
     notes = []
     ax.plot(slip_s[rolling], T_s[rolling], "k-", lw=2,
             label="steady state, vehicle: s < 1, rear wheels rolling")
@@ -228,7 +297,7 @@ def traction_slip(slip, traction, steady_slip, steady_traction, path, title: str
     ax.set_xlim(0, 1.05)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8, loc="lower right")
-    ax.set_title(title, fontsize=10)
+    ax.set_title(title, fontsize=10, y=1.0)      # y: as in time_history
     fixed_layout(fig)
-    fig.savefig(path, dpi=DPI)
+    save(fig, path)
     return {"points": int(np.size(slip)), "notes": notes, "figure": fig}
