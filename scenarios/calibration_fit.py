@@ -54,7 +54,8 @@ from pathlib import Path
 import numpy as np
 
 import terrain
-from scenarios.io import calibration_file, output
+from scenarios.io import calibration_file, output, provenance
+from scenarios.manoeuvre import BrakeTruck
 from scenarios.io.progress import ProgressBar
 from scenarios.pressure_study import COLUMNS, check_row_keys
 from scenarios.runtime.executor import SerialExecutor
@@ -236,6 +237,8 @@ class Calibration:
         Condition number of the column-normalised Jacobian at the solution [-].
     soils, truck :
         The calibrated soils (name -> terrain.Soil, every soil of the rows) and truck.
+    check_brake : scenarios.manoeuvre.BrakeTruck or None
+        The brake truck of the time-domain check's tow tests (None until checked).
     """
 
     names: list
@@ -257,6 +260,7 @@ class Calibration:
     quantities: tuple = DEFAULT_QUANTITIES
     evaluations: int = 0
     units: dict = field(default_factory=dict)
+    check_brake: object = None
 
     def __getitem__(self, name: str) -> float:
         return float(self.values[self.names.index(name)])
@@ -429,13 +433,18 @@ def _tow_job(job) -> dict:
             "T": s["traction_N"], "stopped": bool(s["stopped"])}
 
 
-def time_domain_check(cal: Calibration, executor=None, progress: bool | None = None) -> list:
+def time_domain_check(cal: Calibration, executor=None, progress: bool | None = None,
+                      brake: BrakeTruck | None = None) -> list:
     """Run the tow test (scenarios.tow_test) at the calibrated values for every
-    measured row; adds ``time_domain_{U,R,T}_N`` and ``time_domain_stopped`` (or
-    ``time_domain_error``) to the rows and returns the problems, one line each."""
+    measured row, with the brake truck ``brake`` (default: the paper's procedure; the
+    measured tests' own, or a shorter one), recorded as ``cal.check_brake``; adds
+    ``time_domain_{U,R,T}_N`` and ``time_domain_stopped`` (or ``time_domain_error``)
+    to the rows and returns the problems, one line each."""
     executor = executor or SerialExecutor()
+    cal.check_brake = brake = brake or BrakeTruck()
     jobs = [TowTestSettings(soil=cal.soils[r["soil"]], inflation=r["inflation_bar"] * BAR,
-                            truck=cal.truck, model=cal.model, soil_name=r["soil"])
+                            truck=cal.truck, model=cal.model, soil_name=r["soil"],
+                            brake=brake)
             for r in cal.rows]
     bar = ProgressBar(len(jobs), label="time-domain check", enabled=progress)
     problems, done = [], 0
@@ -479,6 +488,8 @@ def summary(cal: Calibration) -> dict:
         "method": "scipy.optimize.least_squares (trf) of (model - measured) / sigma, "
                   "log parameters; vehicle steady state at full slip; stderr from "
                   "s^2 (J^T J)^-1, central-difference J, delta method",
+        **({"time_domain_check": {"brake": provenance.brake_record(cal.check_brake)}}
+           if cal.check_brake is not None else {}),
     }
 
 

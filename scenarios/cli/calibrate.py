@@ -13,7 +13,8 @@ from scenarios import calibration_fit
 from scenarios.calibration_fit import (DEFAULT_QUANTITIES, DEFAULT_SIGMA, QUANTITIES, calibrate,
                                        check_rows, format_calibration, time_domain_check,
                                        write_calibration)
-from scenarios.cli.options import add_model_option, check_workers, model_from_args
+from scenarios.cli.options import (add_brake_options, add_model_option, brake_from_args,
+                                   brake_options_given, check_workers, model_from_args)
 from scenarios.io import calibration_file, output
 from scenarios.pressure_study import read_measured
 from scenarios.runtime.executor import make_executor
@@ -59,6 +60,7 @@ def add_parser(sub) -> None:
     p.add_argument("--workers", type=int, help="processes for the time-domain check "
                                                "(default: all cores)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_brake_options(p)          # the time-domain check's test procedure
     add_model_option(p)
     p.set_defaults(run=run_command)
 
@@ -87,13 +89,18 @@ def run_command(args) -> int:
         raise ValueError(f"--measured file {args.measured}: no measured rows")
     check_rows(rows, available, truck, args.measured)
     check_workers(args)
+    if args.no_check and brake_options_given(args):
+        raise ValueError("--brake-distance and --brake-rate set the time-domain check's "
+                         "braking; they cannot go with --no-check")
+    brake = brake_from_args(args, truck)
     cal = calibrate(rows, available, truck, args.fit, parse_start(args.start),
                     model=model_from_args(args), sigma=args.sigma,
                     quantities=tuple(args.quantities))
     problems = []
     if not args.no_check:
         problems = time_domain_check(cal, make_executor(args.workers),
-                                     progress=False if args.no_progress else None)
+                                     progress=False if args.no_progress else None,
+                                     brake=brake)
     print(format_calibration(cal))
     if args.out:
         write_calibration(cal, args.out)

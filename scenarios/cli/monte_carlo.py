@@ -12,11 +12,10 @@ import sys
 from scenarios import monte_carlo
 from scenarios.cli.options import (add_brake_options, add_calibration_option,
                                    add_terrain_option, add_truck_options, brake_from_args,
-                                   calibrated_soil, check_workers, soil_name_of,
-                                   truck_from_args)
+                                   brake_options_given, calibrated_soil, check_workers,
+                                   soil_name_of, truck_from_args)
 from scenarios.field_monte_carlo import run_field_monte_carlo
 from scenarios.io.terrain_file import load_terrain
-from scenarios.manoeuvre import BrakeTruck
 from scenarios.monte_carlo import (METHODS, MonteCarloSettings, SampleFailed, parse_spread,
                                    run_monte_carlo, write_monte_carlo)
 from scenarios.io.soil_samples import read_samples_file
@@ -75,8 +74,7 @@ def settings_from_args(args) -> MonteCarloSettings:
             print(f"softsoil monte-carlo: note: --samples-file columns ignored: "
                   f"{', '.join(ignored)}", file=sys.stderr)
     spread = parse_spread(args.spread) if args.spread is not None else None
-    if args.method != "tow-test" and (args.brake_distance is not None
-                                      or args.brake_rate != BrakeTruck.force_rate):
+    if args.method != "tow-test" and brake_options_given(args):
         raise ValueError(f"--brake-distance and --brake-rate set the tow test's braking; "
                          f"they need --method tow-test (got --method {args.method})")
     return MonteCarloSettings(soil=soil, pressures=pressures, samples=args.samples,

@@ -191,6 +191,12 @@ def add_brake_options(p) -> None:
                         f"{BrakeTruck.force_rate:g})")
 
 
+def brake_options_given(args) -> bool:
+    """True when ``--brake-distance`` or ``--brake-rate`` was set (for a command whose
+    choice leaves no tow test to brake: it refuses them rather than ignore them)."""
+    return args.brake_distance is not None or args.brake_rate != BrakeTruck.force_rate
+
+
 def brake_from_args(args, truck, start_time=None) -> BrakeTruck:
     """The brake truck of ``--brake-distance`` / ``--brake-rate`` (and a start time,
     ``tow-test --brake-start``): the distance at least the wheelbase + 1 m, so that

@@ -158,12 +158,23 @@ def test_more_parameters_than_data_is_refused():
     (["--fit", "loam.k", "--start", "loam.c=1"], "--start 'loam.c' is not among"),
     (["--fit", "loam.k", "--sigma", "0"], "--sigma = 0.0 N is outside"),
     (["--fit", "loam.gamma"], "do not depend on loam.gamma"),
+    (["--fit", "loam.k", "--brake-rate", "3e4"], "they cannot go with --no-check"),
 ])
 def test_bad_input_is_one_line_exit_2(tmp_path, capsys, args, message):
     measured = write_rows(tmp_path / "m.csv", rows())
     code = cli.main(["calibrate", "--measured", str(measured), "--no-check", *args])
     err = capsys.readouterr().err
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_a_brake_distance_inside_the_wheelbase_is_refused_before_the_fit(tmp_path, capsys):
+    measured = write_rows(tmp_path / "m.csv", rows())
+    code = cli.main(["calibrate", "--measured", str(measured), "--fit", "loam.k",
+                     "--brake-distance", "1"])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1, err
+    assert "--brake-distance = 1.0 m is outside the valid range" in err
+    assert f"[{MAN_451.wheelbase + 1.0:g}, " in err
 
 
 def test_a_measured_soil_that_is_unknown_is_refused(tmp_path, capsys):
@@ -347,15 +358,21 @@ def test_with_tire_replaces_the_tire_on_every_axle():
 
 # -- the time-domain check and the example ---------------------------------------------
 
-def test_time_domain_check_agrees_with_the_steady_state():
+def test_time_domain_check_agrees_with_the_steady_state(short_brake):
     """The tow test at the calibrated values ends where the steady state at full slip
-    is (the study's time-domain vs steady-state agreement, within 5 %).  A round trip
-    by design: both share the same wheel-soil code (terrain), so this checks the time
+    is (the study's time-domain vs steady-state agreement, within 5 %), here with the
+    shorter test procedure, which calibration.json records.  A round trip by design:
+    both share the same wheel-soil code (terrain), so this checks the time
     integration and the end rule, not the soil law."""
     loam = {"loam": LOAM}
     data = rows(seed=2, pressures=(7.5, 1.5), soils=loam)
     cal = cal_mod.calibrate(data, loam, MAN_451, ["loam.k"], {"loam.k": 1.3 * LOAM.k})
-    assert cal_mod.time_domain_check(cal, progress=False) == []
+    brake = short_brake(MAN_451)
+    assert cal_mod.time_domain_check(cal, progress=False, brake=brake) == []
+    assert cal.check_brake is brake
+    recorded = cal_mod.summary(cal)["time_domain_check"]["brake"]
+    assert (recorded["start_distance_m"], recorded["force_rate_N_s"]) == \
+        (brake.start_distance, brake.force_rate)
     for r in cal.rows:
         assert r["time_domain_stopped"]
         for q in ("U", "T"):
