@@ -31,15 +31,12 @@ def pytest_configure(config):
 
 
 def kernels_cached() -> bool:
-    """True when the contact kernel's cache index is newer than every source file of
-    terrain/ and of vehicle/wheel_kernel.py (numba rejects an index older than its
-    source and compiles again)."""
-    root = Path(terrain.__file__).parent
-    index = list((root / "__pycache__").glob("contact_kernel.evaluate_all-*.nbi"))
-    if not index:
-        return False
-    sources = [*root.rglob("*.py"), Path(vehicle.__file__).parent / "wheel_kernel.py"]
-    return min(p.stat().st_mtime for p in index) >= max(p.stat().st_mtime for p in sources)
+    """True when the contact kernel's newest cache index is newer than its source
+    file (numba rejects an index older than its source and compiles again; older
+    index files of earlier line numbers stay beside the current one)."""
+    source = Path(terrain.__file__).parent / "contact_kernel.py"
+    index = list((source.parent / "__pycache__").glob("contact_kernel.evaluate_all-*.nbi"))
+    return bool(index) and max(p.stat().st_mtime for p in index) >= source.stat().st_mtime
 
 
 def compile_kernels() -> None:

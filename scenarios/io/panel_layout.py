@@ -77,15 +77,19 @@ def place_panels(fig, axes) -> None:
     size = FontProperties(size=rcParams["axes.titlesize"]).get_size_in_points()
     titles = [max(text_width([axes[i].get_title()], size) for i in column)
               for column in columns]
-    left = bar_room = 0.0
+    left = bar_room = edge = 0.0
     for _ in range(3):
         need_left = left_margin(axes)
         need_bar = (CBAR_GAP_IN + CBAR_WIDTH_IN + left_margin(list(bars.values()))
                     if bars else 0.0)
-        if need_left <= left and need_bar <= bar_room:
+        need_edge = _half_last_xtick(axes) + PAD_IN
+        if need_left <= left and need_bar <= bar_room and need_edge <= edge:
             break
         left, bar_room = max(left, need_left), max(bar_room, need_bar)
-        base = [bar_room if any(axes[i] in bars for i in column) else PAD_IN
+        edge = max(edge, need_edge)
+        # right of a panel: its colorbar, or half its last x tick label (centred on
+        # the panel's edge) and a pad
+        base = [max(bar_room, edge) if any(axes[i] in bars for i in column) else edge
                 for column in columns]
         width, lefts, rights = column_widths(w, left, base, titles)
         for a, (r, c) in zip(axes, cells):
@@ -98,6 +102,15 @@ def place_panels(fig, axes) -> None:
                 bars[a].set_position((p.x1 + CBAR_GAP_IN / w, p.y0, CBAR_WIDTH_IN / w,
                                       p.height))
             fit_xticks(a, w)
+
+
+def _half_last_xtick(axes) -> float:
+    """Half the width [in] of the widest x tick label of the panels: how far a
+    label centred on a panel's right edge reaches beyond it."""
+    size = FontProperties(size=rcParams["xtick.labelsize"]).get_size_in_points()
+    labels = [t for a in axes
+              for t in a.xaxis.get_major_formatter().format_ticks(a.xaxis.get_majorticklocs())]
+    return 0.5 * text_width(labels, size) if labels else 0.0
 
 
 def column_widths(fig_width: float, left: float, right: list, titles: list):

@@ -128,7 +128,7 @@ def stop_pool(pool: ProcessPoolExecutor) -> None:
     gone.  Left running, it could close them while the interpreter's exit wakes it
     (concurrent.futures' exit hook), which printed a traceback ("Bad file
     descriptor") after the one-line Ctrl-C message."""
-    processes = list(getattr(pool, "_processes", {}).values())
+    processes = list((getattr(pool, "_processes", None) or {}).values())   # None: shut down
     manager = getattr(pool, "_executor_manager_thread", None)
     pool.shutdown(wait=False, cancel_futures=True)
     for proc in processes:

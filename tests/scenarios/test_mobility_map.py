@@ -261,10 +261,13 @@ def test_the_map_figure_of_a_class_map_with_dem_and_samples_is_readable(sampled_
     assert_readable(fig)
 
 
-def test_the_map_figure_on_utm_coordinates_is_readable(tmp_path):
+@pytest.mark.parametrize("dem", [True, False])
+def test_the_map_figure_on_utm_coordinates_is_readable(tmp_path, dem):
     """A 60 x 80 parameter raster of 10 m cells at 500000 E, 5400000 N (7-digit
     northings on the y axes) with its outputs written here (the figure, not the
-    vehicle, is tested): every panel readable, the cohesion's colorbar beside it."""
+    vehicle, is tested): every panel readable, the cohesion's colorbar beside it.
+    Without a DEM the slope panel has no colorbar: the last easting of the panel
+    before it, centred on that panel's edge, must not reach into its y label."""
     rows, cols, origin = 60, 80, (500000.0, 5400000.0)
     y, x = np.mgrid[0:rows, 0:cols]
     wave = 1.0 + 0.5 * np.sin(x / 9.0) * np.cos(y / 7.0)
@@ -283,7 +286,7 @@ def test_the_map_figure_on_utm_coordinates_is_readable(tmp_path):
         write_tif(tmp_path / name, data, origin=origin)
     write_tif(tmp_path / "go.tif", (band > 8e3).astype(np.uint8), nodata=255, origin=origin)
     settings = mobility_map.MapSettings(truck=MAN_451, pressures_bar=pressures,
-                                        params_path=params, dem_path="a DEM")
+                                        params_path=params, dem_path="a DEM" if dem else None)
     summary = {"go_fraction": {lab: 0.5 for lab in labels}}
     fig = mobility_map.map_figure(tmp_path, settings, summary)
     assert (tmp_path / "map.png").exists()
