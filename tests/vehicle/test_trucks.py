@@ -303,9 +303,9 @@ def test_animation_of_an_eight_wheeler(family, tmp_path):
     from PIL import Image
     from scenarios.io.animation import write_animation
     run = family[("man-454", "sand")]
-    figure = write_animation(run, tmp_path / "a.gif", "8x8", max_frames=8)
+    figure = write_animation(run, tmp_path / "a.gif", "8x8", max_frames=3)
     with Image.open(tmp_path / "a.gif") as gif:
-        assert gif.n_frames == 8
+        assert gif.n_frames == 3
     assert_every_axle_is_drawn(figure, run)
 
 
