@@ -437,6 +437,7 @@ def map_figure(folder: Path, s: MapSettings, summary: dict):
     from matplotlib.patches import Patch
 
     from scenarios.io.panel_layout import colorbar_beside, panels, place_panels, suptitle
+    from scenarios.io.plots import save
 
     soil, extent = rasters.read_decimated(s.soils_path or s.params_path)
     traction, _ = rasters.read_decimated(str(folder / "traction.tif"))
@@ -508,5 +509,5 @@ def map_figure(folder: Path, s: MapSettings, summary: dict):
         a.ticklabel_format(useOffset=False, style="plain")
     suptitle(fig, f"softsoil mobility map: {s.truck.name}, {model_label(s.model)} model")
     place_panels(fig, list(axes.flat))
-    fig.savefig(folder / "map.png", dpi=90)
+    save(fig, folder / "map.png", dpi=90)
     return fig

@@ -221,8 +221,9 @@ class SoftSoilContact:
     def set_wheel_values(self, wheel: int, k, n, c, phi, K, gamma, reload_base,
                          reload_slope, slip_sinkage, multipass) -> None:
         """As :meth:`set_wheel_soil`, from the soil's parameters themselves (k: the
-        modulus at the tire's width [N/m^(2+n)]; SI), e.g. soils averaged over a
-        contact (terrain.varying_soil), without building a Soil for them."""
+        modulus at the tire's width [N/m^(2+n)]; SI; in the order of
+        terrain.terrain_map.BLENDED), e.g. soils averaged over a contact
+        (terrain.varying_soil), without building a Soil for them."""
         w = self.wheels[wheel]
         w.soil = None
         self._set_soil_constants(w, k, n, c, phi, K, gamma, reload_base, reload_slope,

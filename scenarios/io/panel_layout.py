@@ -11,11 +11,10 @@ figure took about 5.9 s with it and takes 2.7 s without (benchmarks/mobility_map
 """
 from __future__ import annotations
 
-from matplotlib import rc_context, rcParams
-from matplotlib.font_manager import FontProperties
+from matplotlib import rc_context
 from matplotlib.ticker import FixedLocator, MaxNLocator
 
-from scenarios.io.plots import BOTTOM_IN, PAD_IN, TOP_IN, left_margin, text_width
+from scenarios.io.plots import BOTTOM_IN, PAD_IN, TOP_IN, font_points, left_margin, text_width
 
 #: gap between a panel and its colorbar, and the colorbar's width [in]
 CBAR_GAP_IN, CBAR_WIDTH_IN = 0.1, 0.15
@@ -71,10 +70,10 @@ def place_panels(fig, axes) -> None:
              for a in axes]
     columns = [[i for i, (_, c) in enumerate(cells) if c == col] for col in range(cols)]
     bars = _colorbars(axes)
-    title = 1.2 * FontProperties(size=rcParams["figure.titlesize"]).get_size_in_points() / 72
+    title = 1.2 * font_points("figure.titlesize") / 72
     top = (PAD_IN + title if fig.get_suptitle() else 0.0) + TOP_IN
     height = (h - top - BOTTOM_IN - (rows - 1) * (TOP_IN + BOTTOM_IN)) / rows
-    size = FontProperties(size=rcParams["axes.titlesize"]).get_size_in_points()
+    size = font_points("axes.titlesize")
     titles = [max(text_width([axes[i].get_title()], size) for i in column)
               for column in columns]
     left = bar_room = edge = 0.0
@@ -107,7 +106,7 @@ def place_panels(fig, axes) -> None:
 def _half_last_xtick(axes) -> float:
     """Half the width [in] of the widest x tick label of the panels: how far a
     label centred on a panel's right edge reaches beyond it."""
-    size = FontProperties(size=rcParams["xtick.labelsize"]).get_size_in_points()
+    size = font_points("xtick.labelsize")
     labels = [t for a in axes
               for t in a.xaxis.get_major_formatter().format_ticks(a.xaxis.get_majorticklocs())]
     return 0.5 * text_width(labels, size) if labels else 0.0
@@ -140,7 +139,7 @@ def fit_xticks(ax, fig_width: float) -> None:
     do not run into each other: the default ticks where their labels, as wide
     as the widest of them, fit one em apart, else the most that do (the default
     locator's steps), else the one tick nearest the middle."""
-    size = FontProperties(size=rcParams["xtick.labelsize"]).get_size_in_points()
+    size = font_points("xtick.labelsize")
     width = ax.get_position().width * fig_width
     lo, hi = sorted(ax.get_xlim())
     ax.xaxis.set_major_locator(MaxNLocator(nbins="auto", steps=STEPS))

@@ -40,6 +40,12 @@ def _one_text_width(text: str, fontsize: float) -> float:
     return _TEXT.get_text_width_height_descent(text, prop, ismath=False)[0]
 
 
+def font_points(key: str) -> float:
+    """The size [pt] of the rcParams font size ``key`` (e.g. ``"xtick.labelsize"``,
+    which may be a name such as ``"medium"``)."""
+    return FontProperties(size=rcParams[key]).get_size_in_points()
+
+
 def text_width(texts, fontsize: float) -> float:
     """Width [in] of the widest of ``texts`` at ``fontsize`` [pt], from the font's
     metrics (nothing is drawn); 0 for none."""
@@ -89,13 +95,13 @@ class KeptRendererCanvas(FigureCanvasAgg):
         return self.renderer
 
 
-def save(fig, path) -> None:
-    """Draw ``fig`` at :data:`DPI` (its DPI from now on) and write it as a PNG
+def save(fig, path, dpi: float = DPI) -> None:
+    """Draw ``fig`` at ``dpi`` (its DPI from now on) and write it as a PNG
     (scenarios.io.png)."""
-    fig.set_dpi(DPI)
+    fig.set_dpi(dpi)
     canvas = KeptRendererCanvas(fig)
     canvas.draw()
-    png.write_png(path, canvas.buffer_rgba(), DPI,
+    png.write_png(path, canvas.buffer_rgba(), dpi,
                   f"Matplotlib version {matplotlib.__version__}, https://matplotlib.org/")
 
 
@@ -113,7 +119,7 @@ def left_margin(axes) -> float:
     """Left margin [in] for ``axes``: their widest y tick label (the formatter's text
     of the locator's ticks, measured, not drawn), the tick and label pads and the
     axis label's line, at least :data:`LEFT_IN`."""
-    size = FontProperties(size=rcParams["ytick.labelsize"]).get_size_in_points()
+    size = font_points("ytick.labelsize")
     widest = 0.0
     for a in axes:
         axis = a.yaxis
@@ -121,7 +127,7 @@ def left_margin(axes) -> float:
         widest = max(widest, text_width(texts, size))
     pads = (rcParams["ytick.major.size"] + rcParams["ytick.major.pad"]
             + rcParams["axes.labelpad"]) / 72.0
-    label = 1.2 * FontProperties(size=rcParams["axes.labelsize"]).get_size_in_points() / 72.0
+    label = 1.2 * font_points("axes.labelsize") / 72.0
     return max(LEFT_IN, widest + pads + label + PAD_IN)
 
 
