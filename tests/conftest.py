@@ -53,7 +53,8 @@ def compile_kernels() -> None:
 def pytest_collection_modifyitems(items):
     """Under pytest-xdist (``-n``), the tests that share a module-scoped fixture run on
     one worker, so that the fixture (often a whole study or a family of tow tests) is
-    computed once, not once per worker.  The group is the module's set of tests joined
+    computed once, not once per worker; so do the tests on the Dask cluster
+    (``dask_cluster``), so that one cluster is started, not one per worker.  The group is the module's set of tests joined
     by their module-scoped fixtures (directly or through one another), so that two
     unrelated fixtures of one module can run on two workers.  The groups are the
     longest pieces of work: they come first (in their order), so that none starts
@@ -72,16 +73,25 @@ def pytest_collection_modifyitems(items):
             continue
         names = sorted(name for name in item.fixturenames
                        if any(d.scope == "module" for d in info.name2fixturedefs.get(name, ())))
-        if not names:
-            continue
         keys = [(item.module.__name__, name) for name in names]
+        if "dask_cluster" in item.fixturenames:
+            keys.append(DASK_GROUP)
+        if not keys:
+            continue
         for key in keys[1:]:
             parent[root(key)] = root(keys[0])
         shared[item] = keys[0]
+    order = {}
     for item, key in shared.items():
-        module, name = root(key)
+        module, name = group = root(key)
         item.add_marker(pytest.mark.xdist_group(f"{module}:{name}"))
-    items[:] = sorted(items, key=lambda item: item not in shared)     # stable
+        if group == root(DASK_GROUP):
+            DASK_TESTS.add(item.nodeid)
+        order.setdefault(group, len(order))
+        shared[item] = order[group]
+    # stable: the groups first, each group's tests one after another (as a worker of
+    # xdist runs them, and so in a run without -n)
+    items[:] = sorted(items, key=lambda item: (item not in shared, shared.get(item, 0)))
 
 
 @pytest.fixture(params=["loam", "sand"])
@@ -106,15 +116,51 @@ def short_brake():
     return lambda truck: BrakeTruck(start_distance=truck.wheelbase + 3.0, force_rate=3.0e4)
 
 
-@pytest.fixture(scope="session")
+#: the xdist group key of every test on the Dask cluster (pytest_collection_modifyitems),
+#: and the node ids of its group's tests
+DASK_GROUP = ("dask", "dask_cluster")
+DASK_TESTS = set()
+
+
+class SharedCluster:
+    """One Dask LocalCluster (2 worker processes, 1 thread each) for the tests that
+    compare a Dask run with a local one, started by the first of them and closed
+    after the last of a run of them (``pytest_runtest_teardown``): starting it and its
+    workers' imports cost seconds, and an idle cluster is not free either (its
+    scheduler and workers keep about 0.17 s of CPU a second busy, measured on 2
+    cores: a cluster kept for a whole suite took about 30 s of CPU)."""
+
+    cluster = None
+
+    @classmethod
+    def address(cls) -> str:
+        if cls.cluster is None:
+            import distributed  # in the test extra: a missing Dask is a failure, not a skip
+            cls.cluster = distributed.LocalCluster(
+                n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                dashboard_address=None)
+        return cls.cluster.scheduler_address
+
+    @classmethod
+    def close(cls) -> None:
+        if cls.cluster is not None:
+            cls.cluster.close()
+            cls.cluster = None
+
+
+@pytest.fixture
 def dask_cluster():
-    """The scheduler address of one Dask LocalCluster (2 worker processes, 1 thread
-    each), shared by every test that compares a Dask run with a local one: starting
-    a cluster and its workers' imports cost seconds, once is enough."""
-    import distributed  # in the test extra: a missing Dask is a failure, not a skip
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None) as cluster:
-        yield cluster.scheduler_address
+    """The scheduler address of the tests' Dask cluster (:class:`SharedCluster`)."""
+    return SharedCluster.address()
+
+
+def pytest_runtest_teardown(item, nextitem):
+    """Close the Dask cluster when the next test is not of its xdist group (the tests
+    that use it, and those sharing a module-scoped fixture with one of them: they
+    run one after another on one worker)."""
+    if SharedCluster.cluster is not None and (nextitem is None
+                                              or nextitem.nodeid not in DASK_TESTS):
+        SharedCluster.close()
 
 
 class TerminalRun:
