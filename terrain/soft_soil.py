@@ -35,7 +35,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from terrain import contact_kernel, extended_terms
-from terrain.closures import DEFAULT_CLOSURE, TIME_DOMAIN_CLOSURES, check_closure
+from terrain.closures import (DEFAULT_CLOSURE, LINE_LOAD, TIME_DOMAIN_CLOSURES, check_closure,
+                              get_closure)
 from terrain.interface import ContactState, WheelSetup
 from terrain.jit import pure_python
 from terrain.models import get_model
@@ -196,7 +197,8 @@ class SoftSoilContact:
                            roll_beta=float(w.tire.rolling_resistance_load_exponent),
                            lane=lane, reads=reads,
                            passes_before=0 if reads is None else passes[reads],
-                           line_load=terrain.closure == "soft-soil")
+                           line_load=get_closure(terrain.closure).TIME_DOMAIN
+                           == LINE_LOAD)
             self.wheels.append(wheel)
             self.set_wheel_soil(i, soil)
         #: rut depth [m] below z = 0 left by each wheel: layers[wheel][cell]

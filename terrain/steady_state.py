@@ -99,10 +99,10 @@ def solve_wheel(soil: Soil, tire, load, inflation, slip=0.0, closure: str = DEFA
         Inflation pressure p_i [Pa], inside the tire's range.
     slip : array_like
         Slip s [-] in [-1, 1] (s = 1 - v/(omega r_e) for a driven wheel).
-    closure : {"soft-soil", "stiffness", "pressure"}
-        How the deflection follows from load, pressure and soil (docs/model.md,
-        step 5; terrain.closures): ``soft-soil`` (default) solves f0 and z0
-        together from the tire's rigid-plate law.
+    closure : str
+        How the deflection follows from load, pressure and soil: a name of
+        terrain.closures.CLOSURES (docs/model.md, step 5 and sec. 4); ``soft-soil``
+        (default) solves f0 and z0 together from the tire's rigid-plate law.
     rut_depth : array_like
         Loaded depth [m] of a rut left by earlier passes (their ``rut_depth``;
         multi-pass, docs/model.md); 0 = fresh soil.  The wheel meets it rebounded.

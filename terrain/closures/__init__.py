@@ -2,8 +2,9 @@
 pressure and the soil (docs/model.md, step 5 and "Tire closures").  One closure per
 file, behind one signature, and their registry.
 
-Each closure is a module with ``NAME``, ``TIME_DOMAIN`` (True if the per-step contact,
-terrain.soft_soil, implements it too) and
+Each closure is a module with ``NAME``, ``TIME_DOMAIN`` (which of the per-step
+contact's closure laws, :data:`KERNEL_LAWS`, is this closure in the time domain, or None:
+the steady state only) and
 
     solve(k, n, B, D, F_z, h1, k_0, A_u, tire, inflation) -> (z0, f0)
 
@@ -22,11 +23,21 @@ from __future__ import annotations
 
 from terrain.closures import pressure, soft_soil, stiffness
 
-#: Registry: name -> module of the closure, the default first.
+#: Registry: name -> module of the closure, the default first (the order of the
+#: comparisons and of the names in messages).
 REGISTRY = {m.NAME: m for m in (soft_soil, stiffness, pressure)}
 #: Names of the closures, the default first.
 CLOSURES = tuple(REGISTRY)
 DEFAULT_CLOSURE = soft_soil.NAME
+#: The closure laws the compiled per-step contact (terrain.contact_kernel) solves:
+#: "line load", F_z / L = q(f0) (terrain.closures.soft_soil), and "rigid plate",
+#: f0 = F_z / c_z(p_i) (terrain.closures.stiffness).  A closure's ``TIME_DOMAIN`` names
+#: one of them, or is None.
+KERNEL_LAWS = LINE_LOAD, RIGID_PLATE = ("line load", "rigid plate")
+for _m in REGISTRY.values():
+    if _m.TIME_DOMAIN is not None and _m.TIME_DOMAIN not in KERNEL_LAWS:
+        raise ValueError(f"{_m.__name__}.TIME_DOMAIN = {_m.TIME_DOMAIN!r} is not a law of "
+                         f"the per-step contact; valid: None, {', '.join(KERNEL_LAWS)}")
 #: Closures the per-step contact implements (terrain.soft_soil).
 TIME_DOMAIN_CLOSURES = tuple(name for name, m in REGISTRY.items() if m.TIME_DOMAIN)
 

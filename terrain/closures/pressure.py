@@ -13,8 +13,8 @@ from terrain import sinkage
 
 #: Registry name (terrain.closures).
 NAME = "pressure"
-#: The per-step contact does not implement it.
-TIME_DOMAIN = False
+#: The per-step contact does not implement it: the steady state only.
+TIME_DOMAIN = None
 
 
 def pressure_closure(k, n, B, D, Fz, h1, k_0, A_u, p_g):

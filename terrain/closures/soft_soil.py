@@ -32,8 +32,8 @@ from terrain.sinkage import rut_line_load_kernel
 
 #: Registry name (terrain.closures).
 NAME = "soft-soil"
-#: The per-step contact implements it (terrain.soft_soil).
-TIME_DOMAIN = True
+#: The per-step contact solves it as its line-load law (terrain.closures.KERNEL_LAWS).
+TIME_DOMAIN = "line load"
 
 
 @kernel

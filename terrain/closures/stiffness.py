@@ -12,8 +12,8 @@ from terrain import sinkage
 
 #: Registry name (terrain.closures).
 NAME = "stiffness"
-#: The per-step contact implements it (terrain.soft_soil).
-TIME_DOMAIN = True
+#: The per-step contact solves it as its rigid-plate law (terrain.closures.KERNEL_LAWS).
+TIME_DOMAIN = "rigid plate"
 
 
 def stiffness_closure(k, n, B, D, Fz, h1, k_0, A_u, c_z):

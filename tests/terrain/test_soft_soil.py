@@ -5,6 +5,7 @@ import pytest
 
 import terrain
 from terrain import WheelSetup
+from terrain.closures import TIME_DOMAIN_CLOSURES
 from terrain.soft_soil import ContactError
 
 V = 1.2  # m/s
@@ -31,10 +32,14 @@ def _drive_front_over(contact, tire, front, x_end, ):
         contact.commit([float(x), -10.0], st)
 
 
+@pytest.mark.parametrize("closure", TIME_DOMAIN_CLOSURES)
 @pytest.mark.parametrize("p", [7.5e5, 2.5e5, 1.5e5])
-def test_fresh_soil_contact_equals_the_steady_state(paper_soil, tire, p):
-    ss = terrain.solve_wheel(paper_soil, tire, 29430.0, p, 0.3)
-    c = _bind(paper_soil, tire, p, wheels=(("F", 1.0, 0.0),))
+def test_fresh_soil_contact_equals_the_steady_state(paper_soil, tire, p, closure):
+    """Every closure the time domain offers (its TIME_DOMAIN law in the kernel) gives
+    the steady state of that closure's own ``solve`` (a new closure that kept another
+    closure's TIME_DOMAIN fails here)."""
+    ss = terrain.solve_wheel(paper_soil, tire, 29430.0, p, 0.3, closure=closure)
+    c = terrain.SoftSoil(paper_soil, closure=closure).bind([WheelSetup("F", tire, p, 1.0, 0.0)])
     st = c.evaluate([0.0], [_height(tire, ss)], [0.0], [V], [_omega(ss, 0.3)])
     assert st.normal[0] == pytest.approx(29430.0, rel=1e-12)
     assert st.slip[0] == pytest.approx(0.3, rel=1e-12)
