@@ -535,11 +535,10 @@ def calibration_toml(cal: Calibration) -> str:
 def calibration_figure(cal: Calibration, path) -> None:
     """Measured (dots) and calibrated model (lines; the start dotted, the time-domain
     check crosses) U, R, T against inflation pressure, one panel per soil."""
-    import matplotlib   # lazy: pyplot costs start-up time; only the figure needs it
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from scenarios.io import plots   # lazy: Matplotlib's import only where a figure is drawn
     soils = sorted({r["soil"] for r in cal.rows})
-    fig, axes = plt.subplots(1, len(soils), figsize=(5.5 * len(soils), 5.5), squeeze=False)
+    fig = plots.new_figure((5.5 * len(soils), 5.5))
+    axes = fig.subplots(1, len(soils), squeeze=False)
     for ax, soil in zip(axes[0], soils):
         sel = sorted((r for r in cal.rows if r["soil"] == soil), key=lambda r: r["inflation_bar"])
         p = [r["inflation_bar"] for r in sel]
@@ -568,8 +567,7 @@ def calibration_figure(cal: Calibration, path) -> None:
                  ", ".join(f"{n} = {v:.4g} ± {e:.2g}" for n, v, e in
                            zip(cal.names, cal.values, cal.stderr)), fontsize=8)
     fig.tight_layout(rect=(0, 0.12, 1, 1))
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    plots.save(fig, path, dpi=110)
 
 
 def write_calibration(cal: Calibration, out_dir) -> None:

@@ -238,19 +238,12 @@ def soil_toml(name: str, run: FitRun) -> str:
 
 # -- figures ----------------------------------------------------------------------------
 
-def _pyplot():
-    # lazy: pyplot costs start-up time of every command; only the figures need it
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
-
-
 def _plot_groups(x, y, groups, fit, path, title, xlabel, ylabel, group_label,
                  x_scale, y_scale) -> None:
     """Record (dots) and fit (lines) of y against x, one colour per group value."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(7, 5))
+    from scenarios.io import plots   # lazy: Matplotlib's import only where a figure is drawn
+    fig = plots.new_figure((7, 5))
+    ax = fig.subplots()
     for i, value in enumerate(fit.groups):
         sel = groups == value
         color = f"C{i % 10}"
@@ -265,8 +258,7 @@ def _plot_groups(x, y, groups, fit, path, title, xlabel, ylabel, group_label,
     ax.legend(fontsize=8)
     ax.set_title(title, fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    plots.save(fig, path, dpi=110)
 
 
 def plot_plates(record: dict, fit, path, title: str) -> None:

@@ -612,13 +612,13 @@ def write_samples_csv(path, columns: dict) -> None:
 def spread_figure(summary: dict, path, title: str) -> None:
     """U, R, T [kN] against pressure: p5-p95 (light) and p25-p75 (dark) bands and
     bars, the median, and the deterministic mean-soil value."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from scenarios.io import plots   # lazy: Matplotlib's import only where a figure is drawn
+    from matplotlib.patches import Rectangle
 
     per = sorted(summary["per_pressure"], key=lambda e: e["pressure_bar"])
     p = np.array([e["pressure_bar"] for e in per])
-    fig, axes = plt.subplots(1, 3, figsize=(13, 4.4), sharex=True)
+    fig = plots.new_figure((13, 4.4))
+    axes = fig.subplots(1, 3, sharex=True)
     labels = (("circumferential_force_N", "U, circumferential force"),
               ("rolling_resistance_N", "R, rolling resistance"),
               ("traction_N", "T, traction"))
@@ -634,7 +634,7 @@ def spread_figure(summary: dict, path, title: str) -> None:
         ax.vlines(p, s["p5"], s["p95"], color="#1f4e79", lw=1.2,
                   label=None if len(p) > 1 else "p5–p95")
         for x, lo, hi in zip(p, s["p25"], s["p75"]):
-            ax.add_patch(plt.Rectangle((x - width / 2, lo), width, hi - lo, color="#1f4e79",
+            ax.add_patch(Rectangle((x - width / 2, lo), width, hi - lo, color="#1f4e79",
                                        alpha=0.7, lw=0))
         ax.plot(p, s["p50"], "o-", color="#1f4e79", ms=4, label="median")
         ax.plot(p, s["deterministic"], "kx--", ms=8, lw=1, label="mean soil (deterministic)")
@@ -646,8 +646,7 @@ def spread_figure(summary: dict, path, title: str) -> None:
     axes[0].legend(fontsize=7, loc="best")
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    plots.save(fig, path, dpi=120)
 
 
 def write_monte_carlo(result: MonteCarloResult, out_dir) -> None:

@@ -547,9 +547,7 @@ def study_figure(rows: list[dict], soil: str, path, force_max: float | None = No
     reference pressure on them; ``force_max`` [N] sets the force axis (the same
     for every soil of a study), default this soil's largest U.  Returns the
     force axis' limits [kN] and the legend's labels."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from scenarios.io import plots   # lazy: Matplotlib's import only where a figure is drawn
 
     sel = [r for r in rows if r["soil"] == soil]
     pressures = sorted({r["inflation_bar"] for r in sel}, reverse=True)
@@ -557,7 +555,8 @@ def study_figure(rows: list[dict], soil: str, path, force_max: float | None = No
     colours = {"time_domain": ("#1f4e79", "#9dc3e6"), "steady_state": ("#385723", "#a9d18e"),
                "experiment": ("#7f3f00", "#f4b183")}
     width = 0.8 / len(methods)
-    fig, ax = plt.subplots(figsize=(2.2 + 2.2 * len(pressures), 5))
+    fig = plots.new_figure((2.2 + 2.2 * len(pressures), 5))
+    ax = fig.subplots()
     for j, method in enumerate(methods):
         for i, p in enumerate(pressures):
             r = next((r for r in sel if r["method"] == method and r["inflation_bar"] == p), None)
@@ -588,10 +587,8 @@ def study_figure(rows: list[dict], soil: str, path, force_max: float | None = No
               ncol=len(methods), frameon=False)
     ax.grid(True, axis="y", alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    drawn = {"ylim": ax.get_ylim(), "legend": [t.get_text() for t in ax.get_legend().get_texts()]}
-    plt.close(fig)
-    return drawn
+    plots.save(fig, path, dpi=120)
+    return {"ylim": ax.get_ylim(), "legend": [t.get_text() for t in ax.get_legend().get_texts()]}
 
 
 def _whiskers(ax, x, row, width) -> None:

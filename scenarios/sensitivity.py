@@ -72,7 +72,10 @@ def sobol_indices(names: list, evaluate, samples: int, seed: int) -> tuple[list,
             raise ValueError(f"output {out} is not finite at every point")
         if np.ptp(y) == 0.0:
             raise ValueError(f"output {out} does not vary over the ranges: no indices")
-        s = sobol_analyze.analyze(problem, y, calc_second_order=False, seed=seed,
+        # the bootstrap of the confidence intervals is seeded by seed + 1: SALib
+        # (1.6) takes a seed of 0 for none and resamples from NumPy's global
+        # generator, so that the default seed gave other intervals on every run
+        s = sobol_analyze.analyze(problem, y, calc_second_order=False, seed=seed + 1,
                                   print_to_console=False)
         for j, name in enumerate(names):
             rows.append({"output": out, "parameter": name,
@@ -143,14 +146,13 @@ def ranking(rows: list) -> dict:
 
 def sensitivity_figure(rows: list, path) -> None:
     """One panel per output: S1 and ST of each parameter, with their confidence."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from scenarios.io import plots   # lazy: Matplotlib's import only where a figure is drawn
 
     outputs = list(dict.fromkeys(r["output"] for r in rows))
     ncol = min(len(outputs), 4)
     nrow = -(-len(outputs) // ncol)
-    fig, axes = plt.subplots(nrow, ncol, figsize=(3.6 * ncol, 3.2 * nrow), squeeze=False)
+    fig = plots.new_figure((3.6 * ncol, 3.2 * nrow))
+    axes = fig.subplots(nrow, ncol, squeeze=False)
     for ax, out in zip(axes.flat, outputs):
         sel = [r for r in rows if r["output"] == out]
         x = np.arange(len(sel))
@@ -168,8 +170,7 @@ def sensitivity_figure(rows: list, path) -> None:
     axes.flat[0].legend(fontsize=7)
     fig.suptitle("Sobol' indices of the change from the reference pressure", fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    plots.save(fig, path, dpi=110)
 
 
 def write_sensitivity(result: SensitivityResult, out_dir) -> None:

@@ -95,6 +95,16 @@ class KeptRendererCanvas(FigureCanvasAgg):
         return self.renderer
 
 
+def new_figure(figsize) -> Figure:
+    """A Matplotlib ``Figure`` of ``figsize`` [in] (not pyplot's: no figure manager to
+    close) on a :class:`KeptRendererCanvas`, so that ``tight_layout`` measures its
+    texts on the kept renderer; draw it with :func:`save`.  Its DPI until then is
+    rcParams' ``figure.dpi``, as pyplot's, so a tight layout comes out the same."""
+    fig = Figure(figsize=figsize)
+    KeptRendererCanvas(fig)
+    return fig
+
+
 def save(fig, path, dpi: float = DPI) -> None:
     """Draw ``fig`` at ``dpi`` (its DPI from now on) and write it as a PNG
     (scenarios.io.png)."""

@@ -30,6 +30,20 @@ def test_linear_model_has_the_analytic_first_order_indices():
         assert s[name]["ST"] == pytest.approx(exact, abs=0.03)
 
 
+@pytest.mark.parametrize("seed", [0, 1])
+def test_the_same_seed_gives_the_same_indices_and_intervals(seed):
+    """Every column of sensitivity.csv, the bootstrap confidence intervals included,
+    repeats with the seed (the default seed 0 among them) and changes with another."""
+    a = np.array([1.0, 2.0, 3.0])
+
+    def run(s):
+        return sensitivity.sobol_indices(["x1", "x2", "x3"], lambda u: {"y": u @ a}, 64, s)[0]
+    first = run(seed)
+    assert run(seed) == first
+    other = run(seed + 7)
+    assert [r["S1_conf"] for r in other] != [r["S1_conf"] for r in first]
+
+
 def test_ishigami_function_indices():
     # Ishigami & Homma (1990), a = 7, b = 0.1, x_i uniform on [-pi, pi]; analytic
     # variances (Homma & Saltelli 1996, Reliab. Eng. Syst. Saf. 52, 1-17):
