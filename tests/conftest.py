@@ -1,12 +1,7 @@
 """Shared fixtures (the paper's soils, the MAN 451's tire, the short brake, a Dask
 cluster), the grouping of the tests for pytest-xdist, and the compiled kernels'
-disk cache filled once while the workers start."""
-import os
-import shutil
-import subprocess
+disk cache filled once before the workers start."""
 import sys
-import tempfile
-import threading
 import time
 from pathlib import Path
 
@@ -19,69 +14,20 @@ from scenarios.manoeuvre import BrakeTruck
 from vehicle.model import Integration
 
 
-#: environment variable naming the file that ends the kernels' compile: the xdist
-#: workers (started meanwhile, with this environment) wait for it before their first test
-COMPILED_FLAG = "SOFTSOIL_TESTS_KERNELS_COMPILED"
-
-
 def pytest_configure(config):
     """Under pytest-xdist (``-n``) with a cold numba cache (a fresh clone), compile
-    the kernels once, in a process of their own, while the workers start and collect
-    the tests; the workers wait for it before their first test.  Otherwise every
-    worker, every pool or Dask worker it starts and every command-line subprocess
-    compiles the same kernels at the same time (about 15 s of a core each; on 2
-    cores the cold suite took about 200 CPU-s more than a warm one), and compiled
-    before the workers started, the compile left the second core idle."""
+    the kernels here, once, before the workers start.  Otherwise every worker, every
+    pool or Dask worker it starts and every command-line subprocess compiles the same
+    kernels at the same time (about 15 s of a core each; on 2 cores the cold suite
+    took about 200 CPU-s more than a warm one)."""
     if hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", None):
         return
     if kernels_cached():
         return
-    flag = Path(tempfile.mkdtemp(prefix="softsoil-tests-")) / "compiled"
-    os.environ[COMPILED_FLAG] = str(flag)
-    config.stash[COMPILE] = threading.Thread(target=compile_in_a_process, args=(flag,),
-                                             daemon=True)
-    config.stash[COMPILE].start()
-
-
-COMPILE = pytest.StashKey[threading.Thread]()
-
-
-def compile_in_a_process(flag: Path) -> None:
-    """Run :func:`compile_kernels` in a new Python process, say in one line how it
-    went, then create ``flag`` (whatever happened: the workers wait for it)."""
     start = time.perf_counter()
-    code = ("import importlib.util as u; s = u.spec_from_file_location('c', {!r}); "
-            "m = u.module_from_spec(s); s.loader.exec_module(m); m.compile_kernels()"
-            ).format(__file__)
-    try:
-        done = subprocess.run([sys.executable, "-c", code], cwd=Path(__file__).parents[1],
-                              capture_output=True, text=True)
-        if done.returncode == 0:
-            sys.stderr.write(f"compiled the numba kernels into their disk cache once for "
-                             f"every worker, while they started: "
-                             f"{time.perf_counter() - start:.1f} s\n")
-        else:
-            last = (done.stderr.strip().splitlines() or ["no message"])[-1]
-            sys.stderr.write(f"compiling the numba kernels once failed ({last}); each "
-                             f"worker compiles them\n")
-    finally:
-        flag.write_text("")
-
-
-def pytest_collection_finish(session):
-    """An xdist worker waits for the kernels' compile (:func:`pytest_configure`)."""
-    flag = os.environ.get(COMPILED_FLAG)
-    if flag and hasattr(session.config, "workerinput"):
-        while not os.path.exists(flag):
-            time.sleep(0.05)
-
-
-def pytest_unconfigure(config):
-    """The compile's thread is over (it is, once any test ran) and its flag removed."""
-    thread = config.stash.get(COMPILE, None)
-    if thread is not None:
-        thread.join()
-        shutil.rmtree(Path(os.environ.pop(COMPILED_FLAG)).parent, ignore_errors=True)
+    compile_kernels()
+    sys.stderr.write(f"compiled the numba kernels into their disk cache once for every "
+                     f"worker: {time.perf_counter() - start:.1f} s\n")
 
 
 def kernels_cached() -> bool:
