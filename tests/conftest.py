@@ -54,9 +54,10 @@ def pytest_collection_modifyitems(items):
     """Under pytest-xdist (``-n``), the tests that share a module-scoped fixture run on
     one worker, so that the fixture (often a whole study or a family of tow tests) is
     computed once, not once per worker; so do the tests on the Dask cluster
-    (``dask_cluster``), so that one cluster is started, not one per worker.  The group is the module's set of tests joined
-    by their module-scoped fixtures (directly or through one another), so that two
-    unrelated fixtures of one module can run on two workers.  The groups are the
+    (``dask_cluster``), so that one cluster is started, not one per worker.  The
+    group is the module's set of tests joined by their module-scoped fixtures
+    (directly or through one another), so that two unrelated fixtures of one module
+    can run on two workers.  The groups are the
     longest pieces of work: they come first (in their order), so that none starts
     last while the other workers have run out of tests."""
     parent = {}
@@ -161,6 +162,12 @@ def pytest_runtest_teardown(item, nextitem):
     if SharedCluster.cluster is not None and (nextitem is None
                                               or nextitem.nodeid not in DASK_TESTS):
         SharedCluster.close()
+
+
+def pytest_unconfigure(config):
+    """The Dask cluster is closed also after a run that stopped inside its group
+    (Ctrl-C, ``-x``)."""
+    SharedCluster.close()
 
 
 class TerminalRun:
