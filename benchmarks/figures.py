@@ -22,13 +22,13 @@ import io
 import json
 import os
 import statistics
-import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+
+from in_checkout import script_json
 
 HERE = Path(__file__).resolve().parents[1]
 TITLE = "MAN 451 on loam, 7.5 bar: T = 30.0 kN, U = 40.0 kN"
@@ -102,11 +102,7 @@ def _pillow(Image, rgba, level: int) -> bytes:
 
 def in_checkout(checkout: Path, log: Path, pairs: int) -> dict:
     """:func:`draw` in a fresh process importing ``checkout``'s code."""
-    env = {**os.environ, "PYTHONPATH": str(checkout)}
-    out = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--draw", str(log),
-                          "--pairs", str(pairs)], cwd=checkout, env=env, check=True,
-                         capture_output=True, text=True).stdout
-    return json.loads(out.splitlines()[-1])
+    return script_json(Path(__file__).resolve(), checkout, "--draw", log, "--pairs", pairs)
 
 
 def main(argv=None) -> None:

@@ -15,15 +15,14 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import statistics
-import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+
+from in_checkout import script_json
 
 HERE = Path(__file__).resolve().parents[1]
 FORCES = ("circumferential_force_N", "rolling_resistance_N", "traction_N")
@@ -89,11 +88,7 @@ def draw(draws: int) -> dict:
 
 def in_checkout(checkout: Path, draws: int) -> dict:
     """:func:`draw` in a fresh process importing ``checkout``'s code."""
-    env = {**os.environ, "PYTHONPATH": str(checkout)}
-    out = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--draw",
-                          "--draws", str(draws)], cwd=checkout, env=env, check=True,
-                         capture_output=True, text=True).stdout
-    return json.loads(out.splitlines()[-1])
+    return script_json(Path(__file__).resolve(), checkout, "--draw", "--draws", draws)
 
 
 def main(argv=None) -> None:
