@@ -60,7 +60,8 @@ def model_from_args(args):
 
 
 def add_time_domain_closure_option(p: argparse.ArgumentParser) -> None:
-    """``--closure soft-soil|stiffness``: the tire closures of the time-domain contact."""
+    """``--closure``: the tire closures of the time-domain contact
+    (terrain.closures.TIME_DOMAIN_CLOSURES)."""
     p.add_argument("--closure", default=terrain.DEFAULT_CLOSURE, choices=TIME_DOMAIN_CLOSURES,
                    help=f"tire closure (docs/model.md, step 5 and sec. 4; default "
                         f"{terrain.DEFAULT_CLOSURE})")
