@@ -17,6 +17,7 @@ import math
 import os
 import shlex
 import shutil
+import signal
 import socket
 import tempfile
 from contextlib import contextmanager
@@ -303,11 +304,38 @@ def temporary_folder(target: Path, command: str) -> Path:
     return tmp
 
 
+@contextmanager
+def signals_held():
+    """Hold back SIGINT and SIGTERM for the block (POSIX; they arrive when it
+    ends): a folder being swapped in is swapped in whole before Ctrl-C, or the
+    SIGTERM that stops a pool's workers, ends the process.  Between the final
+    manifest and the rename, a killed run would leave a hidden folder whose
+    manifest no longer says temporary, which no later run cleans up."""
+    if not hasattr(signal, "pthread_sigmask"):        # pragma: no cover - Windows
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
 def swap_in(tmp: Path, target: Path, command: str, **extra) -> None:
     """Make the finished folder ``tmp`` the folder ``target`` in one rename: its
     manifest lists every file in it; an older ``target`` (checked again: an output
     of the same command holding only softsoil's files) is renamed away first and
-    then deleted.  The manifest also holds the fields of :func:`manifest_fields`."""
+    then deleted.  The manifest also holds the fields of :func:`manifest_fields`.
+    Ctrl-C and SIGTERM wait until the rename is done (:func:`signals_held`)."""
+    with signals_held():
+        old = _swap(tmp, target, command, extra)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def _swap(tmp: Path, target: Path, command: str, extra: dict) -> Path | None:
+    """The final manifest and the rename of :func:`swap_in`; returns the folder the
+    older ``target`` was moved into (to delete), or None."""
     write_manifest(tmp, command, **{**_EXTRA.get(), **extra})
     old = None
     for attempt in range(10):
@@ -326,8 +354,7 @@ def swap_in(tmp: Path, target: Path, command: str, **extra) -> None:
         except OSError as err:            # another run swapped its folder in between
             if err.errno not in (errno.ENOTEMPTY, errno.EEXIST) or attempt == 9:
                 raise
-    if old is not None:
-        shutil.rmtree(old, ignore_errors=True)
+    return old
 
 
 @contextmanager

@@ -3,11 +3,13 @@ never deletes a file it did not write, gives normal permissions, and cleans up t
 temporary folders of killed runs (scenarios.io.output)."""
 import json
 import os
+import signal
 import subprocess
 import sys
 
-from scenarios import cli, fit_soil
+import pytest
 
+from scenarios import cli, fit_soil
 from scenarios.io import output
 from vehicle.spec import MAN_451
 
@@ -93,6 +95,38 @@ def test_temporary_folders_of_killed_runs_are_removed_and_nothing_else(tmp_path)
     assert fit(out) == 0
     assert not stale.exists() and alive.exists() and (user / "data.txt").exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == [".fit.def456", ".fit.mine", "fit"]
+
+
+def test_a_signal_during_the_swap_arrives_once_the_folder_is_swapped_in(tmp_path,
+                                                                       monkeypatch):
+    """SIGTERM (how a pool's workers are stopped) or Ctrl-C between a folder's final
+    manifest and its rename would leave a hidden folder that no longer says temporary
+    and that no later run cleans up: the signal waits until the folder is swapped in."""
+    target = tmp_path / "run"
+    seen = []
+
+    def handler(signum, frame):
+        seen.append(target.is_dir())
+        raise KeyboardInterrupt
+
+    rename = os.replace
+
+    def replace_after_a_signal(src, dst):
+        os.kill(os.getpid(), signal.SIGTERM)       # the signal arrives mid-swap
+        return rename(src, dst)
+
+    previous = signal.signal(signal.SIGTERM, handler)
+    try:
+        monkeypatch.setattr(output.os, "replace", replace_after_a_signal)
+        with pytest.raises(KeyboardInterrupt):
+            with output.atomic_directory(target, "test") as tmp:
+                (tmp / "a.txt").write_text("whole")
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    assert seen == [True]
+    assert (target / "a.txt").read_text() == "whole"
+    assert not output.read_manifest(target).get("temporary")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
 
 
 def test_foreign_files_judges_sub_folders_by_their_own_manifest(tmp_path):
