@@ -20,6 +20,7 @@ import shutil
 import signal
 import socket
 import tempfile
+import threading
 from contextlib import contextmanager
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
@@ -306,19 +307,27 @@ def temporary_folder(target: Path, command: str) -> Path:
 
 @contextmanager
 def signals_held():
-    """Hold back SIGINT and SIGTERM for the block (POSIX; they arrive when it
+    """Hold back SIGINT and SIGTERM for the block (they are raised again when it
     ends): a folder being swapped in is swapped in whole before Ctrl-C, or the
     SIGTERM that stops a pool's workers, ends the process.  Between the final
     manifest and the rename, a killed run would leave a hidden folder whose
-    manifest no longer says temporary, which no later run cleans up."""
-    if not hasattr(signal, "pthread_sigmask"):        # pragma: no cover - Windows
+    manifest no longer says temporary, which no later run cleans up.  The block's
+    own handlers only note a signal (any thread may take it; Python runs the
+    handler in the main thread); outside the main thread, nothing is held."""
+    if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    caught = []
+    held = (signal.SIGINT, signal.SIGTERM)
+    previous = {s: signal.signal(s, lambda signum, frame: caught.append(signum))
+                for s in held}
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+        for s, handler in previous.items():
+            signal.signal(s, signal.SIG_DFL if handler is None else handler)
+        for s in dict.fromkeys(caught):
+            signal.raise_signal(s)
 
 
 def swap_in(tmp: Path, target: Path, command: str, **extra) -> None:
