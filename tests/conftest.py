@@ -82,17 +82,17 @@ def pytest_collection_modifyitems(items):
         for key in keys[1:]:
             parent[root(key)] = root(keys[0])
         shared[item] = keys[0]
-    order = {}
+    order = {}          # group -> its rank, in the order of the groups' first tests
+    rank = {}           # item -> the rank of its group
     for item, key in shared.items():
         module, name = group = root(key)
         item.add_marker(pytest.mark.xdist_group(f"{module}:{name}"))
         if group == root(DASK_GROUP):
             DASK_TESTS.add(item.nodeid)
-        order.setdefault(group, len(order))
-        shared[item] = order[group]
+        rank[item] = order.setdefault(group, len(order))
     # stable: the groups first, each group's tests one after another (as a worker of
     # xdist runs them, and so in a run without -n)
-    items[:] = sorted(items, key=lambda item: (item not in shared, shared.get(item, 0)))
+    items[:] = sorted(items, key=lambda item: (item not in rank, rank.get(item, 0)))
 
 
 @pytest.fixture(params=["loam", "sand"])
